@@ -1,0 +1,89 @@
+cmake_minimum_required(VERSION 3.22)
+project(camdepth VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(CAMDEPTH_WERROR "Treat warnings as errors" OFF)
+option(CAMDEPTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CAMDEPTH_BUILD_TESTS "Build the tests" ON)
+option(CAMDEPTH_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(CAMDEPTH_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(CAMDEPTH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCL REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+# Kernels: every kernels/*.cl is embedded into the library at build time.
+file(GLOB CAMDEPTH_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
+set(CAMDEPTH_KERNEL_CPP ${CMAKE_BINARY_DIR}/generated/kernel_sources.cpp)
+string(REPLACE ";" "|" CAMDEPTH_KERNEL_LIST "${CAMDEPTH_KERNELS}")
+add_custom_command(
+  OUTPUT ${CAMDEPTH_KERNEL_CPP}
+  COMMAND ${CMAKE_COMMAND} "-DKERNEL_FILES=${CAMDEPTH_KERNEL_LIST}" -DOUTPUT=${CAMDEPTH_KERNEL_CPP}
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${CAMDEPTH_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernels"
+  VERBATIM)
+
+add_library(camdepth_engine STATIC
+  engine/architecture.cpp
+  engine/camera.cpp
+  engine/device.cpp
+  engine/device_params.cpp
+  engine/engine.cpp
+  engine/executor.cpp
+  engine/graph.cpp
+  engine/model.cpp
+  engine/reference_executor.cpp
+  engine/reference_ops.cpp
+  engine/safetensors.cpp
+  engine/ops/camconv.cpp
+  engine/ops/conv2d.cpp
+  engine/ops/convert.cpp
+  engine/ops/deconv.cpp
+  engine/ops/heads.cpp
+  engine/ops/pool.cpp
+  engine/ops/resize.cpp
+  ${CAMDEPTH_KERNEL_CPP})
+target_include_directories(camdepth_engine PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(camdepth_engine PUBLIC OpenCL::OpenCL opencv_core opencv_imgproc
+                      nlohmann_json::nlohmann_json Threads::Threads)
+# The C++ bindings use deprecated 1.2 entry points on purpose (PoCL and most GPUs speak 1.2).
+target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
+
+# The offline command, and the placeholder model it runs until a trained one ships.
+add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/image_io.cpp)
+target_link_libraries(camdepth PRIVATE camdepth_engine opencv_imgcodecs)
+set(CAMDEPTH_RANDOM_MODEL ${CMAKE_BINARY_DIR}/models/camdepth-small-random.safetensors)
+target_compile_definitions(camdepth PRIVATE CAMDEPTH_DEFAULT_MODEL="${CAMDEPTH_RANDOM_MODEL}")
+add_custom_command(
+  OUTPUT ${CAMDEPTH_RANDOM_MODEL}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/models
+  COMMAND camdepth model init --arch ${CMAKE_SOURCE_DIR}/models/arch/small.json --seed 1
+          --out ${CAMDEPTH_RANDOM_MODEL}
+  DEPENDS camdepth ${CMAKE_SOURCE_DIR}/models/arch/small.json
+  COMMENT "Writing a randomly initialized small model"
+  VERBATIM)
+add_custom_target(random_model ALL DEPENDS ${CAMDEPTH_RANDOM_MODEL})
+
+if(CAMDEPTH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CAMDEPTH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,230 @@
+#include "engine/architecture.h"
+
+#include <cmath>
+
+#include "engine/error.h"
+
+namespace camdepth {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void bad(const std::string& what) {
+  fail(ErrorKind::kInvalidModel, "architecture: " + what);
+}
+
+template <typename T>
+T value_or(const json& j, const char* key, T fallback) {
+  if (!j.contains(key)) return fallback;
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    bad(std::string("key '") + key + "' has the wrong type");
+  }
+}
+
+int positive(const json& j, const char* key, int fallback) {
+  const int v = value_or<int>(j, key, fallback);
+  if (v <= 0) bad(std::string("'") + key + "' must be > 0, got " + std::to_string(v));
+  return v;
+}
+
+Activation parse_activation(const std::string& s) {
+  if (s == "none") return Activation::kNone;
+  if (s == "relu") return Activation::kRelu;
+  if (s == "leaky_relu") return Activation::kLeakyRelu;
+  if (s == "elu") return Activation::kElu;
+  bad("unknown activation '" + s + "' (none, relu, leaky_relu, elu)");
+}
+
+std::vector<int> int_list(const json& j, const char* key, size_t expected) {
+  if (!j.contains(key) || !j.at(key).is_array()) bad(std::string("'") + key + "' must be a list");
+  std::vector<int> out;
+  for (const auto& v : j.at(key)) {
+    if (!v.is_number_integer() || v.get<int>() <= 0)
+      bad(std::string("'") + key + "' must hold positive integers");
+    out.push_back(v.get<int>());
+  }
+  if (out.size() != expected)
+    bad(std::string("'") + key + "' needs " + std::to_string(expected) + " entries");
+  return out;
+}
+
+EncoderSpec parse_encoder(const json& j) {
+  EncoderSpec e;
+  if (!j.is_object()) bad("'encoder' must be an object");
+  const json stem = j.value("stem", json::object());
+  e.stem.channels = positive(stem, "channels", 64);
+  e.stem.kernel = positive(stem, "kernel", 7);
+  e.stem.stride = positive(stem, "stride", 2);
+  e.stem.max_pool = value_or<bool>(stem, "max_pool", true);
+  if (e.stem.stride != 2) bad("the stem stride must be 2");
+  if (e.stem.kernel % 2 == 0) bad("the stem kernel must be odd");
+  const std::string block = value_or<std::string>(j, "block", "basic");
+  if (block == "basic") {
+    e.block = BlockType::kBasic;
+  } else if (block == "bottleneck") {
+    e.block = BlockType::kBottleneck;
+  } else {
+    bad("unknown block '" + block + "' (basic, bottleneck)");
+  }
+  e.expansion = positive(j, "expansion", 4);
+  e.bn_eps = value_or<float>(j, "bn_eps", 1e-5f);
+  if (!(e.bn_eps > 0)) bad("'bn_eps' must be > 0");
+  if (!j.contains("stages") || !j.at("stages").is_array() || j.at("stages").empty())
+    bad("'encoder.stages' must be a non-empty list");
+  for (const auto& s : j.at("stages")) {
+    StageSpec st;
+    st.width = positive(s, "width", 64);
+    st.depth = positive(s, "depth", 1);
+    st.stride = positive(s, "stride", 1);
+    if (st.stride > 2) bad("stage strides must be 1 or 2");
+    e.stages.push_back(st);
+  }
+  return e;
+}
+
+// Levels: level k has resolution 1/2^k. The stem gives level 1, the max-pool level 2, and
+// each stride-2 stage one more. Every level needs a feature map to serve as its skip.
+int count_levels(const EncoderSpec& e) {
+  int level = 1;
+  bool level_has_stage_output = true;  // the stem output is level 1's skip
+  if (e.stem.max_pool) {
+    level = 2;
+    level_has_stage_output = false;
+  }
+  for (const auto& s : e.stages) {
+    if (s.stride == 2) {
+      if (!level_has_stage_output) bad("level " + std::to_string(level) + " has no stage output");
+      ++level;
+    }
+    level_has_stage_output = true;
+  }
+  if (!level_has_stage_output) bad("the last level has no stage output");
+  return level;
+}
+
+}  // namespace
+
+const char* activation_name(Activation a) {
+  switch (a) {
+    case Activation::kNone: return "none";
+    case Activation::kRelu: return "relu";
+    case Activation::kLeakyRelu: return "leaky_relu";
+    case Activation::kElu: return "elu";
+  }
+  return "?";
+}
+
+Architecture Architecture::from_json(const json& j) {
+  if (!j.is_object()) bad("must be a JSON object");
+  Architecture a;
+  a.name = value_or<std::string>(j, "name", "unnamed");
+  const json input = j.value("input", json::object());
+  a.input_mean = value_or<std::array<float, 3>>(input, "mean", a.input_mean);
+  a.input_std = value_or<std::array<float, 3>>(input, "std", a.input_std);
+  for (float s : a.input_std)
+    if (!(s > 0)) bad("input.std entries must be > 0");
+  a.default_longest_side = positive(j, "default_longest_side", 320);
+  if (!j.contains("encoder")) bad("'encoder' is missing");
+  a.encoder = parse_encoder(j.at("encoder"));
+  const int levels = count_levels(a.encoder);
+  a.size_multiple = positive(j, "size_multiple", 1 << levels);
+  if (a.size_multiple % (1 << levels) != 0)
+    bad("'size_multiple' must be a multiple of " + std::to_string(1 << levels));
+  a.camconv = value_or<bool>(j, "camconv", true);
+
+  if (!j.contains("decoder") || !j.at("decoder").is_object()) bad("'decoder' is missing");
+  const json& d = j.at("decoder");
+  a.decoder.skip_widths = int_list(d, "skip_widths", levels);
+  a.decoder.widths = int_list(d, "widths", levels - 1);
+  a.decoder.skip_kernel = positive(d, "skip_kernel", 3);
+  if (a.decoder.skip_kernel != 1 && a.decoder.skip_kernel != 3) bad("'skip_kernel' must be 1 or 3");
+  a.decoder.convs_per_level = positive(d, "convs_per_level", 1);
+  const std::string up = value_or<std::string>(d, "prediction_upsampling", "upconv");
+  if (up != "upconv" && up != "bilinear") bad("'prediction_upsampling' must be upconv or bilinear");
+  a.decoder.upsample_prediction_upconv = up == "upconv";
+  a.decoder.activation = parse_activation(value_or<std::string>(d, "activation", "relu"));
+  a.decoder.leaky_slope = value_or<float>(d, "leaky_slope", 0.1f);
+
+  if (!j.contains("predictions") || !j.at("predictions").is_array())
+    bad("'predictions' must be a list, one entry per level, finest first");
+  for (const auto& p : j.at("predictions")) {
+    if (!p.is_array()) bad("each prediction entry is a list of heads");
+    LevelPrediction lp;
+    bool has_depth = false, has_conf = false;
+    for (const auto& h : p) {
+      const std::string name = h.is_string() ? h.get<std::string>() : "";
+      if (name == "inverse_depth") {
+        has_depth = true;
+      } else if (name == "confidence") {
+        has_conf = true;
+      } else if (name == "normals") {
+        lp.normals = true;
+      } else {
+        bad("unknown head '" + h.dump() + "' (inverse_depth, confidence, normals)");
+      }
+    }
+    if (!has_depth || !has_conf) bad("every level predicts inverse_depth and confidence");
+    a.predictions.push_back(lp);
+  }
+  if (a.levels() != levels)
+    bad("'predictions' has " + std::to_string(a.levels()) + " entries; the encoder has " +
+        std::to_string(levels) + " levels");
+  bool any_normals = false;
+  for (const auto& p : a.predictions) any_normals |= p.normals;
+  if (!any_normals) bad("at least one level must predict normals");
+
+  if (j.contains("focal_normalization") && !j.at("focal_normalization").is_null()) {
+    const float fn = value_or<float>(j, "focal_normalization", 0.f);
+    if (!(fn > 0) || !std::isfinite(fn)) bad("'focal_normalization' must be > 0 or null");
+    a.focal_normalization = fn;
+  }
+  const std::string ida = value_or<std::string>(j, "inverse_depth_activation", "linear");
+  if (ida != "linear" && ida != "softplus") bad("'inverse_depth_activation': linear or softplus");
+  a.inverse_depth_softplus = ida == "softplus";
+  return a;
+}
+
+json Architecture::to_json() const {
+  json stages = json::array();
+  for (const auto& s : encoder.stages)
+    stages.push_back({{"width", s.width}, {"depth", s.depth}, {"stride", s.stride}});
+  json preds = json::array();
+  for (const auto& p : predictions) {
+    json heads = {"inverse_depth", "confidence"};
+    if (p.normals) heads.push_back("normals");
+    preds.push_back(heads);
+  }
+  return {
+      {"name", name},
+      {"input", {{"mean", input_mean}, {"std", input_std}}},
+      {"size_multiple", size_multiple},
+      {"default_longest_side", default_longest_side},
+      {"encoder",
+       {{"stem",
+         {{"channels", encoder.stem.channels},
+          {"kernel", encoder.stem.kernel},
+          {"stride", encoder.stem.stride},
+          {"max_pool", encoder.stem.max_pool}}},
+        {"block", encoder.block == BlockType::kBasic ? "basic" : "bottleneck"},
+        {"expansion", encoder.expansion},
+        {"bn_eps", encoder.bn_eps},
+        {"stages", stages}}},
+      {"camconv", camconv},
+      {"decoder",
+       {{"skip_widths", decoder.skip_widths},
+        {"widths", decoder.widths},
+        {"skip_kernel", decoder.skip_kernel},
+        {"convs_per_level", decoder.convs_per_level},
+        {"prediction_upsampling", decoder.upsample_prediction_upconv ? "upconv" : "bilinear"},
+        {"activation", activation_name(decoder.activation)},
+        {"leaky_slope", decoder.leaky_slope}}},
+      {"predictions", preds},
+      {"focal_normalization",
+       focal_normalization ? json(*focal_normalization) : json(nullptr)},
+      {"inverse_depth_activation", inverse_depth_softplus ? "softplus" : "linear"},
+  };
+}
+
+}  // namespace camdepth

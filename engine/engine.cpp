@@ -1,0 +1,184 @@
+#include "engine/engine.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include "engine/device.h"
+#include "engine/error.h"
+#include "engine/executor.h"
+
+namespace camdepth {
+
+Engine::~Engine() = default;
+
+std::unique_ptr<Engine> Engine::create(const std::string& model_path,
+                                       const EngineOptions& options) {
+  return create(Model::load(model_path), options);
+}
+
+std::unique_ptr<Engine> Engine::create(Model model, const EngineOptions& options) {
+  std::unique_ptr<Engine> e(new Engine());
+  e->model_ = std::move(model);
+  e->options_ = options;
+  if (e->options_.resolution.longest_side <= 0 && e->options_.resolution.fixed_width <= 0)
+    e->options_.resolution.longest_side = e->model_.arch.default_longest_side;
+  e->device_ = Device::open(options.device, options.cache_dir);
+  const int m = e->model_.arch.size_multiple;
+  const Graph nominal = build_graph(e->model_.arch, 1, m, m);
+  try {
+    e->weights_ = std::make_unique<PackedWeights>(
+        pack_weights(*e->device_, nominal, e->model_.folded()));
+  } catch (const cl::Error& err) {
+    fail(ErrorKind::kDevice, std::string("uploading weights: ") + err.what());
+  }
+  e->model_.tensors.clear();  // the device holds the packed copy
+  e->info_ = {e->model_.id,
+              e->model_.version,
+              e->model_.arch.name,
+              e->device_->info().name,
+              e->device_->info().type_name,
+              0,
+              e->device_->build_seconds(),
+              e->device_->built_from_cache()};
+  int64_t params = 0;
+  for (const ParamSpec& s : parameter_specs(e->model_.arch)) {
+    if (s.name.find("running_") != std::string::npos) continue;
+    int64_t c = 1;
+    for (int d : s.shape) c *= d;
+    params += c;
+  }
+  e->info_.parameters = params;
+  return e;
+}
+
+Geometry Engine::geometry_for(int width, int height, const Intrinsics& k) const {
+  validate_image_size(width, height, options_.limits);
+  validate_intrinsics(k, width, height, options_.limits);
+  return plan_geometry(width, height, k, options_.resolution, model_.arch.size_multiple);
+}
+
+Executor& Engine::plan_for(int n, int h, int w) const {
+  const auto key = std::make_tuple(n, h, w);
+  for (size_t i = 0; i < plans_.size(); ++i)
+    if (plans_[i].first == key) {
+      std::rotate(plans_.begin(), plans_.begin() + i, plans_.begin() + i + 1);  // most recent first
+      return *plans_.front().second;
+    }
+  if (static_cast<int>(plans_.size()) >= std::max(1, options_.max_cached_plans)) plans_.pop_back();
+  auto ex = std::make_unique<Executor>(*device_, build_graph(model_.arch, n, h, w), *weights_);
+  plans_.insert(plans_.begin(), {key, std::move(ex)});
+  return *plans_.front().second;
+}
+
+Prediction Engine::predict(const cv::Mat& image, const Intrinsics& k) const {
+  return predict_batch({image}, {k}).front();
+}
+
+std::vector<Prediction> Engine::predict_batch(const std::vector<cv::Mat>& images,
+                                              const std::vector<Intrinsics>& k) const {
+  if (images.size() != k.size())
+    fail(ErrorKind::kInvalidArgument, "predict_batch needs one intrinsics per image");
+  if (images.empty()) return {};
+  std::vector<Prediction> out(images.size());
+  std::vector<Geometry> geoms;
+  for (size_t i = 0; i < images.size(); ++i) {
+    const cv::Mat& im = images[i];
+    if (im.empty()) fail(ErrorKind::kInvalidArgument, "image " + std::to_string(i) + " is empty");
+    if (im.type() != CV_8UC3)
+      fail(ErrorKind::kInvalidArgument,
+           "image " + std::to_string(i) + " must be 8-bit RGB (CV_8UC3)");
+    geoms.push_back(geometry_for(im.cols, im.rows, k[i]));
+  }
+  std::vector<bool> done(images.size(), false);
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (done[i]) continue;
+    std::vector<const cv::Mat*> group_images;
+    std::vector<Geometry> group_geoms;
+    std::vector<Prediction*> group_out;
+    for (size_t j = i; j < images.size(); ++j) {
+      if (done[j] || geoms[j].valid_width != geoms[i].valid_width ||
+          geoms[j].valid_height != geoms[i].valid_height)
+        continue;
+      done[j] = true;
+      group_images.push_back(&images[j]);
+      group_geoms.push_back(geoms[j]);
+      group_out.push_back(&out[j]);
+    }
+    run_group(group_images, group_geoms, group_out);
+  }
+  return out;
+}
+
+void Engine::run_group(const std::vector<const cv::Mat*>& images,
+                       const std::vector<Geometry>& geoms, std::vector<Prediction*>& out) const {
+  const Geometry& g0 = geoms.front();
+  const int n = static_cast<int>(images.size());
+  const int vw = g0.valid_width, vh = g0.valid_height;
+  // Resize on the host: area averaging when shrinking avoids aliasing the network sees.
+  std::vector<uint8_t> rgb(size_t(n) * vw * vh * 3);
+  std::vector<Intrinsics> ks;
+  for (int i = 0; i < n; ++i) {
+    cv::Mat dst(vh, vw, CV_8UC3, rgb.data() + size_t(i) * vw * vh * 3);
+    const cv::Mat& src = *images[i];
+    const bool shrink = vw < src.cols || vh < src.rows;
+    if (src.cols == vw && src.rows == vh) {
+      src.copyTo(dst);
+    } else {
+      cv::resize(src, dst, dst.size(), 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
+    }
+    ks.push_back(geoms[i].network_intrinsics);
+  }
+
+  std::lock_guard<std::mutex> lock(mutex_);
+  try {
+    Executor& ex = plan_for(n, g0.padded_height, g0.padded_width);
+    cl::Context& ctx = device_->context();
+    cl::CommandQueue& q = device_->queue();
+    cl::Buffer rgb_buf(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rgb.size(), rgb.data());
+    ex.enqueue(rgb_buf, vw, vh, ks);
+    const Graph& graph = ex.graph();
+    const DeviceTensor depth = ex.tensor(graph.depth_output);
+    const DeviceTensor normals = ex.tensor(graph.normals_output);
+    std::vector<cl::Buffer> results;
+    for (int i = 0; i < n; ++i) {
+      const Geometry& g = geoms[i];
+      const int w = g.image_width, h = g.image_height;
+      out[i]->geometry = g;
+      out[i]->inverse_depth.create(h, w, CV_32F);
+      out[i]->confidence.create(h, w, CV_32F);
+      out[i]->normals.create(h, w, CV_32FC3);
+      // Image pixel u -> network input (u + 0.5) * vw / w -> level (.) * level_w / padded_w.
+      auto sample = [&](const DeviceTensor& src, int c0, int channels, bool normalize) {
+        const float sx = float(double(vw) / w * src.w / g.padded_width);
+        const float sy = float(double(vh) / h * src.h / g.padded_height);
+        cl::Buffer dst(ctx, CL_MEM_WRITE_ONLY, size_t(channels) * w * h * sizeof(float));
+        enqueue_sample_output(*device_, src, i, c0, channels, sx, sy, normalize, dst, w, h);
+        results.push_back(dst);
+      };
+      sample(depth, 0, 2, false);
+      sample(normals, 2, 3, true);
+    }
+    std::vector<std::vector<float>> host(results.size());
+    for (size_t r = 0; r < results.size(); ++r) {
+      host[r].resize(results[r].getInfo<CL_MEM_SIZE>() / sizeof(float));
+      q.enqueueReadBuffer(results[r], CL_FALSE, 0, host[r].size() * sizeof(float), host[r].data());
+    }
+    q.finish();  // the single wait of the whole run
+    for (int i = 0; i < n; ++i) {
+      const int w = geoms[i].image_width, h = geoms[i].image_height;
+      const std::vector<float>& dc = host[2 * i];
+      const std::vector<float>& nr = host[2 * i + 1];
+      std::memcpy(out[i]->inverse_depth.ptr<float>(), dc.data(), size_t(w) * h * sizeof(float));
+      std::memcpy(out[i]->confidence.ptr<float>(), dc.data() + size_t(w) * h,
+                  size_t(w) * h * sizeof(float));
+      std::vector<cv::Mat> planes;
+      for (int c = 0; c < 3; ++c)
+        planes.emplace_back(h, w, CV_32F, const_cast<float*>(nr.data()) + size_t(c) * w * h);
+      cv::merge(planes, out[i]->normals);
+    }
+  } catch (const cl::Error& err) {
+    fail(ErrorKind::kDevice, std::string("OpenCL error while predicting: ") + err.what() + " (" +
+                                 std::to_string(err.err()) + ")");
+  }
+}
+
+}  // namespace camdepth

@@ -1,0 +1,193 @@
+#include "engine/executor.h"
+
+#include <algorithm>
+
+#include "engine/error.h"
+
+namespace camdepth {
+namespace {
+
+int padded16(int c) { return (c + 15) / 16 * 16; }
+
+}  // namespace
+
+std::vector<int> physical_channels(const Graph& g, View v) {
+  const TensorDef& t = g.tensors[v.tensor];
+  const bool blocked = t.layout == Layout::kBlocked16;
+  std::vector<int> map;
+  int logical = 0;
+  for (size_t s = 0; s < t.segments.size(); ++s) {
+    if (v.segment >= 0 && static_cast<int>(s) != v.segment) continue;
+    const int c = t.segments[s].channels;
+    for (int i = 0; i < c; ++i) map.push_back(logical + i);
+    if (blocked) map.resize(map.size() + (padded16(c) - c), -1);
+    logical += c;
+  }
+  return map;
+}
+
+PackedWeights pack_weights(Device& d, const Graph& g,
+                           const std::map<std::string, ConvWeights>& weights) {
+  PackedWeights packed;
+  for (const Node& nd : g.nodes) {
+    if (nd.kind != OpKind::kConv && nd.kind != OpKind::kDeconv) continue;
+    const auto it = weights.find(nd.name);
+    if (it == weights.end()) fail(ErrorKind::kInvalidModel, "no weights for " + nd.name);
+    const std::vector<int> map = physical_channels(g, nd.input);
+    const bool plain = g.tensors[nd.input.tensor].layout == Layout::kPlain;
+    packed[nd.name] = nd.kind == OpKind::kConv
+                          ? pack_conv(d, it->second, nd.cin, nd.cout, nd.kernel, nd.stride, plain, map)
+                          : pack_deconv(d, it->second, nd.cin, nd.cout, map);
+  }
+  return packed;
+}
+
+Executor::Executor(Device& d, const Graph& g, const PackedWeights& weights)
+    : device_(d), graph_(g), weights_(weights) {
+  plan();
+}
+
+void Executor::plan() {
+  const auto& tensors = graph_.tensors;
+  const size_t count = tensors.size();
+  halo_.assign(count, 0);
+  for (const Node& nd : graph_.nodes) {
+    if (nd.kind == OpKind::kConv || nd.kind == OpKind::kDeconv)
+      halo_[nd.input.tensor] = std::max(halo_[nd.input.tensor], nd.pad);
+  }
+  segment_offset_.resize(count);
+  total_.assign(count, 0);
+  for (size_t t = 0; t < count; ++t) {
+    const bool blocked = tensors[t].layout == Layout::kBlocked16;
+    for (const Segment& s : tensors[t].segments) {
+      segment_offset_[t].push_back(total_[t]);
+      total_[t] += blocked ? padded16(s.channels) / 16 : s.channels;
+    }
+  }
+
+  // Lifetimes in node order; the network outputs live to the end.
+  std::vector<int> first(count, -1), last(count, -1);
+  for (size_t i = 0; i < graph_.nodes.size(); ++i) {
+    const Node& nd = graph_.nodes[i];
+    const int o = nd.output.tensor;
+    if (first[o] < 0) first[o] = static_cast<int>(i);
+    last[o] = std::max(last[o], static_cast<int>(i));
+    for (const View* v : {&nd.input, &nd.residual})
+      if (v->tensor >= 0) last[v->tensor] = std::max(last[v->tensor], static_cast<int>(i));
+  }
+  const int end = static_cast<int>(graph_.nodes.size());
+  last[graph_.depth_output] = end;
+  last[graph_.normals_output] = end;
+
+  // Greedy best-fit reuse of buffers.
+  struct Slot {
+    cl::Buffer buffer;
+    size_t bytes;
+    bool busy;
+  };
+  std::vector<Slot> slots;
+  std::vector<int> slot_of(count, -1);
+  buffer_of_.resize(count);
+  for (int i = 0; i < end; ++i) {
+    for (size_t t = 0; t < count; ++t) {
+      if (first[t] != i) continue;
+      const size_t bytes = whole(static_cast<int>(t)).floats() * sizeof(float);
+      int best = -1;
+      for (size_t s = 0; s < slots.size(); ++s)
+        if (!slots[s].busy && slots[s].bytes >= bytes &&
+            (best < 0 || slots[s].bytes < slots[best].bytes))
+          best = static_cast<int>(s);
+      if (best < 0) {
+        slots.push_back({cl::Buffer(device_.context(), CL_MEM_READ_WRITE, bytes), bytes, false});
+        device_bytes_ += bytes;
+        best = static_cast<int>(slots.size()) - 1;
+      }
+      slots[best].busy = true;
+      slot_of[t] = best;
+      buffer_of_[t] = slots[best].buffer;
+    }
+    for (size_t t = 0; t < count; ++t)
+      if (last[t] == i && slot_of[t] >= 0) slots[slot_of[t]].busy = false;
+  }
+  intrinsics_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(cl_float4) * graph_.n);
+  depth_scale_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(float) * graph_.n);
+}
+
+DeviceTensor Executor::whole(int id) const {
+  const TensorDef& t = graph_.tensors[id];
+  DeviceTensor d;
+  if (id < static_cast<int>(buffer_of_.size())) d.buffer = buffer_of_[id];
+  d.layout = t.layout;
+  d.n = t.n;
+  d.h = t.h;
+  d.w = t.w;
+  d.halo = halo_[id];
+  d.total = total_[id];
+  d.offset = 0;
+  d.span = total_[id];
+  return d;
+}
+
+DeviceTensor Executor::view(View v) const {
+  DeviceTensor d = whole(v.tensor);
+  if (v.segment < 0) return d;
+  const TensorDef& t = graph_.tensors[v.tensor];
+  d.offset = segment_offset_[v.tensor][v.segment];
+  const int c = t.segments[v.segment].channels;
+  d.span = t.layout == Layout::kBlocked16 ? padded16(c) / 16 : c;
+  return d;
+}
+
+void Executor::enqueue(const cl::Buffer& rgb, int valid_w, int valid_h,
+                       const std::vector<Intrinsics>& k) {
+  if (static_cast<int>(k.size()) != graph_.n)
+    fail(ErrorKind::kInvalidArgument, "one intrinsics per image is needed");
+  const Architecture& a = graph_.arch;
+  std::vector<cl_float4> ks(k.size());
+  std::vector<float> scale(k.size(), 1.f);
+  for (size_t i = 0; i < k.size(); ++i) {
+    ks[i] = {{float(k[i].fx), float(k[i].fy), float(k[i].cx), float(k[i].cy)}};
+    if (a.focal_normalization) scale[i] = float(*a.focal_normalization / k[i].mean_focal());
+  }
+  cl::CommandQueue& q = device_.queue();
+  // Blocking writes: the host vectors die with this call, and they are tiny.
+  q.enqueueWriteBuffer(intrinsics_, CL_TRUE, 0, ks.size() * sizeof(cl_float4), ks.data());
+  q.enqueueWriteBuffer(depth_scale_, CL_TRUE, 0, scale.size() * sizeof(float), scale.data());
+  for (size_t t = 0; t < graph_.tensors.size(); ++t)
+    enqueue_clear_halo(device_, whole(static_cast<int>(t)));
+
+  for (const Node& nd : graph_.nodes) {
+    const DeviceTensor out = view(nd.output);
+    switch (nd.kind) {
+      case OpKind::kInputConvert:
+        enqueue_input_convert(device_, rgb, valid_w, valid_h, a, out);
+        break;
+      case OpKind::kConv: {
+        DeviceTensor res;
+        if (nd.residual.tensor >= 0) res = view(nd.residual);
+        enqueue_conv(device_, weights_.at(nd.name), view(nd.input), out,
+                     nd.residual.tensor >= 0 ? &res : nullptr, nd.activation, nd.slope);
+        break;
+      }
+      case OpKind::kDeconv:
+        enqueue_deconv(device_, weights_.at(nd.name), view(nd.input), out, nd.activation,
+                       nd.slope);
+        break;
+      case OpKind::kMaxPool:
+        enqueue_maxpool(device_, view(nd.input), out);
+        break;
+      case OpKind::kResize:
+        enqueue_resize(device_, view(nd.input), out, nd.align_corners);
+        break;
+      case OpKind::kCamMaps:
+        enqueue_camconv_maps(device_, intrinsics_, graph_.w, graph_.h, out);
+        break;
+      case OpKind::kHeads:
+        enqueue_heads(device_, view(nd.input), depth_scale_, a.inverse_depth_softplus, nd.normals,
+                      out);
+        break;
+    }
+  }
+}
+
+}  // namespace camdepth

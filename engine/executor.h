@@ -1,0 +1,51 @@
+#pragma once
+// Runs a graph on an OpenCL device. Built once per input shape: tensor layouts, halos and
+// buffers are planned here (buffers shared between tensors whose lifetimes do not overlap),
+// then every run enqueues the whole network on the device's in-order queue.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/camera.h"
+#include "engine/graph.h"
+#include "engine/ops/ops.h"
+
+namespace camdepth {
+
+// Weights packed for one device, keyed by conv name; independent of the input size.
+using PackedWeights = std::map<std::string, PackedConv>;
+PackedWeights pack_weights(Device& d, const Graph& g,
+                           const std::map<std::string, ConvWeights>& weights);
+
+// For conv inputs: the logical channel behind each physical channel of view v (blocked
+// layouts pad every segment to 16 channels), or -1.
+std::vector<int> physical_channels(const Graph& g, View v);
+
+class Executor {
+ public:
+  Executor(Device& d, const Graph& g, const PackedWeights& weights);
+  // Enqueues the network for rgb (n images of valid_w x valid_h, interleaved, already on the
+  // device) and per-sample network intrinsics. Does not wait.
+  void enqueue(const cl::Buffer& rgb, int valid_w, int valid_h, const std::vector<Intrinsics>& k);
+  const Graph& graph() const { return graph_; }
+  DeviceTensor tensor(int id) const { return whole(id); }
+  size_t device_bytes() const { return device_bytes_; }
+
+ private:
+  DeviceTensor whole(int id) const;
+  DeviceTensor view(View v) const;
+  void plan();
+
+  Device& device_;
+  Graph graph_;
+  const PackedWeights& weights_;
+  std::vector<int> halo_;
+  std::vector<std::vector<int>> segment_offset_;  // physical offset of each segment
+  std::vector<int> total_;                        // physical blocks (blocked) or channels
+  std::vector<cl::Buffer> buffer_of_;             // per tensor (shared cl_mem objects)
+  cl::Buffer intrinsics_, depth_scale_;
+  size_t device_bytes_ = 0;
+};
+
+}  // namespace camdepth

@@ -1,0 +1,282 @@
+#include "engine/graph.h"
+
+#include <numeric>
+
+#include "engine/error.h"
+
+namespace camdepth {
+
+int head_channels(bool normals) { return normals ? 5 : 2; }
+
+namespace {
+
+constexpr int kCamMapChannels = 6;
+
+class Builder {
+ public:
+  Builder(const Architecture& arch, int n, int h, int w) {
+    g_.arch = arch;
+    g_.n = n;
+    g_.h = h;
+    g_.w = w;
+  }
+
+  int tensor(const std::string& name, std::vector<int> segment_channels, int h, int w,
+             Layout layout = Layout::kBlocked16) {
+    TensorDef t;
+    t.name = name;
+    t.n = g_.n;
+    t.h = h;
+    t.w = w;
+    t.layout = layout;
+    for (int c : segment_channels) {
+      t.segments.push_back({c, t.c});
+      t.c += c;
+    }
+    g_.tensors.push_back(t);
+    return static_cast<int>(g_.tensors.size()) - 1;
+  }
+  const TensorDef& def(int t) const { return g_.tensors[t]; }
+
+  int conv(const std::string& name, const std::string& bn, int input, View out, int cout, int k,
+           int stride, Activation act, int residual = -1) {
+    Node nd;
+    nd.kind = OpKind::kConv;
+    nd.name = name;
+    nd.bn_name = bn;
+    nd.input = {input, -1};
+    nd.residual = {residual, -1};
+    nd.output = out;
+    nd.cin = def(input).c;
+    nd.cout = cout;
+    nd.kernel = k;
+    nd.stride = stride;
+    nd.pad = k / 2;
+    nd.activation = act;
+    nd.slope = g_.arch.decoder.leaky_slope;
+    return add(nd);
+  }
+  // Convenience: a conv into a fresh single-segment tensor.
+  int conv_new(const std::string& name, const std::string& bn, int input, int cout, int k,
+               int stride, Activation act, int residual = -1) {
+    const TensorDef& in = def(input);
+    const int oh = (in.h + 2 * (k / 2) - k) / stride + 1;
+    const int ow = (in.w + 2 * (k / 2) - k) / stride + 1;
+    const int t = tensor(name, {cout}, oh, ow);
+    conv(name, bn, input, {t, 0}, cout, k, stride, act, residual);
+    return t;
+  }
+  void deconv(const std::string& name, int input, View out, int cout, Activation act) {
+    Node nd;
+    nd.kind = OpKind::kDeconv;
+    nd.name = name;
+    nd.input = {input, -1};
+    nd.output = out;
+    nd.cin = def(input).c;
+    nd.cout = cout;
+    nd.kernel = 4;
+    nd.stride = 2;
+    nd.pad = 1;
+    nd.activation = act;
+    nd.slope = g_.arch.decoder.leaky_slope;
+    add(nd);
+  }
+  void simple(OpKind kind, int input, View out, const std::string& name = "") {
+    Node nd;
+    nd.kind = kind;
+    nd.name = name;
+    nd.input = {input, -1};
+    nd.output = out;
+    add(nd);
+  }
+  int add(const Node& nd) {
+    g_.nodes.push_back(nd);
+    return static_cast<int>(g_.nodes.size()) - 1;
+  }
+  Graph& graph() { return g_; }
+
+ private:
+  Graph g_;
+};
+
+// torchvision ResNet block naming, so that pretrained encoders load unchanged.
+int basic_block(Builder& b, const std::string& p, int x, int width, int stride) {
+  const int cin = b.def(x).c;
+  int shortcut = x;
+  if (stride != 1 || cin != width)
+    shortcut = b.conv_new(p + ".downsample.0", p + ".downsample.1", x, width, 1, stride,
+                          Activation::kNone);
+  const int y = b.conv_new(p + ".conv1", p + ".bn1", x, width, 3, stride, Activation::kRelu);
+  return b.conv_new(p + ".conv2", p + ".bn2", y, width, 3, 1, Activation::kRelu, shortcut);
+}
+
+int bottleneck_block(Builder& b, const std::string& p, int x, int width, int expansion,
+                     int stride) {
+  const int cin = b.def(x).c;
+  const int cout = width * expansion;
+  int shortcut = x;
+  if (stride != 1 || cin != cout)
+    shortcut = b.conv_new(p + ".downsample.0", p + ".downsample.1", x, cout, 1, stride,
+                          Activation::kNone);
+  const int y1 = b.conv_new(p + ".conv1", p + ".bn1", x, width, 1, 1, Activation::kRelu);
+  const int y2 = b.conv_new(p + ".conv2", p + ".bn2", y1, width, 3, stride, Activation::kRelu);
+  return b.conv_new(p + ".conv3", p + ".bn3", y2, cout, 1, 1, Activation::kRelu, shortcut);
+}
+
+// Returns the skip feature of every level, finest first.
+std::vector<int> build_encoder(Builder& b, const EncoderSpec& e, int image) {
+  std::vector<int> skips;
+  int x = b.conv_new("encoder.conv1", "encoder.bn1", image, e.stem.channels, e.stem.kernel, 2,
+                     Activation::kRelu);
+  skips.push_back(x);
+  if (e.stem.max_pool) {
+    const TensorDef in = b.def(x);
+    const int t = b.tensor("encoder.maxpool", {in.c}, (in.h - 1) / 2 + 1, (in.w - 1) / 2 + 1);
+    b.simple(OpKind::kMaxPool, x, {t, 0});
+    x = t;
+    skips.push_back(-1);  // filled by the first stage
+  }
+  for (size_t s = 0; s < e.stages.size(); ++s) {
+    const StageSpec& st = e.stages[s];
+    for (int i = 0; i < st.depth; ++i) {
+      const std::string p = "encoder.layer" + std::to_string(s + 1) + "." + std::to_string(i);
+      const int stride = i == 0 ? st.stride : 1;
+      x = e.block == BlockType::kBasic ? basic_block(b, p, x, st.width, stride)
+                                       : bottleneck_block(b, p, x, st.width, e.expansion, stride);
+    }
+    if (st.stride == 2) skips.push_back(x);
+    skips.back() = x;
+  }
+  return skips;
+}
+
+// The CAM-Conv (or, without CAM-Convs, the plain conv) on the skip connection of a level.
+// The maps become a first segment of the skip tensor itself, so the encoder writes its
+// features straight into the concatenation and its later layers read only their segment.
+void skip_conv(Builder& b, int level, int skip, View out) {
+  const Architecture& a = b.graph().arch;
+  if (a.camconv) {
+    Graph& g = b.graph();
+    TensorDef& s = g.tensors[skip];
+    const int features = s.c;
+    s.segments = {{kCamMapChannels, 0}, {features, kCamMapChannels}};
+    s.c = features + kCamMapChannels;
+    for (Node& nd : g.nodes) {
+      for (View* v : {&nd.input, &nd.residual, &nd.output})
+        if (v->tensor == skip) v->segment = 1;
+    }
+    b.simple(OpKind::kCamMaps, -1, {skip, 0});
+    g.nodes.back().input = {};
+  }
+  b.conv("decoder.skip" + std::to_string(level), "", skip, out, a.decoder.skip_widths[level - 1],
+         a.decoder.skip_kernel, 1, a.decoder.activation);
+}
+
+}  // namespace
+
+Graph build_graph(const Architecture& arch, int n, int h, int w) {
+  const int m = arch.size_multiple;
+  if (n <= 0 || h <= 0 || w <= 0 || h % m != 0 || w % m != 0)
+    fail(ErrorKind::kInvalidArgument, "network input " + std::to_string(w) + "x" +
+                                          std::to_string(h) + " is not a positive multiple of " +
+                                          std::to_string(m));
+  Builder b(arch, n, h, w);
+  const int image = b.tensor("image", {3}, h, w, Layout::kPlain);
+  b.graph().image = image;
+  b.simple(OpKind::kInputConvert, -1, {image, 0});
+  const std::vector<int> skips = build_encoder(b, arch.encoder, image);
+  const int levels = arch.levels();
+  const DecoderSpec& d = arch.decoder;
+
+  // Bottleneck: its CAM-Conv output is the first decoder feature.
+  const TensorDef deepest = b.def(skips[levels - 1]);
+  int feature = b.tensor("decoder.feature" + std::to_string(levels), {d.skip_widths[levels - 1]},
+                         deepest.h, deepest.w);
+  skip_conv(b, levels, skips[levels - 1], {feature, 0});
+  int finest_normals = levels;
+  for (int l = levels; l >= 1; --l)
+    if (arch.predictions[l - 1].normals) finest_normals = l;
+  int pred = -1;
+  for (int level = levels; level >= 1; --level) {
+    const std::string p = "decoder.level" + std::to_string(level);
+    if (level < levels) {
+      const TensorDef s = b.def(skips[level - 1]);
+      const int kp = head_channels(arch.predictions[level].normals);
+      const int cat = b.tensor(p + ".concat", {d.widths[level - 1], d.skip_widths[level - 1], kp},
+                               s.h, s.w);
+      b.deconv(p + ".upconv", feature, {cat, 0}, d.widths[level - 1], d.activation);
+      skip_conv(b, level, skips[level - 1], {cat, 1});
+      if (d.upsample_prediction_upconv) {
+        b.deconv(p + ".pred_upconv", pred, {cat, 2}, kp, Activation::kNone);
+      } else {
+        b.simple(OpKind::kResize, pred, {cat, 2});
+      }
+      feature = cat;
+      for (int i = 0; i < d.convs_per_level; ++i)
+        feature = b.conv_new(p + ".conv" + std::to_string(i + 1), "", feature, d.widths[level - 1],
+                             3, 1, d.activation);
+    }
+    const bool normals = arch.predictions[level - 1].normals;
+    pred = b.conv_new(p + ".head", "", feature, head_channels(normals), 3, 1, Activation::kNone);
+    const TensorDef pd = b.def(pred);
+    if (level == 1 || level == finest_normals) {
+      const int out = b.tensor(p + ".prediction", {head_channels(normals)}, pd.h, pd.w,
+                               Layout::kPlain);
+      Node nd;
+      nd.kind = OpKind::kHeads;
+      nd.name = p + ".heads";
+      nd.input = {pred, -1};
+      nd.output = {out, 0};
+      nd.normals = normals;
+      b.add(nd);
+      if (level == 1) b.graph().depth_output = out;
+      if (normals) b.graph().normals_output = out;
+    }
+  }
+  return b.graph();
+}
+
+std::vector<std::vector<int>> Graph::consumers() const {
+  std::vector<std::vector<int>> c(tensors.size());
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].input.tensor >= 0) c[nodes[i].input.tensor].push_back(static_cast<int>(i));
+    if (nodes[i].residual.tensor >= 0) c[nodes[i].residual.tensor].push_back(static_cast<int>(i));
+  }
+  return c;
+}
+
+double Graph::flops() const {
+  double total = 0;
+  for (const Node& nd : nodes) {
+    const TensorDef& in = tensors[nd.input.tensor >= 0 ? nd.input.tensor : 0];
+    const TensorDef& out = tensors[nd.output.tensor];
+    if (nd.kind == OpKind::kConv)
+      total += 2.0 * n * out.h * out.w * nd.cout * nd.cin * nd.kernel * nd.kernel;
+    if (nd.kind == OpKind::kDeconv) total += 2.0 * n * in.h * in.w * nd.cout * nd.cin * 16;
+  }
+  return total;
+}
+
+std::vector<ParamSpec> parameter_specs(const Architecture& arch) {
+  const int m = arch.size_multiple;
+  const Graph g = build_graph(arch, 1, m, m);
+  std::vector<ParamSpec> specs;
+  for (const Node& nd : g.nodes) {
+    if (nd.kind == OpKind::kConv) {
+      specs.push_back({nd.name + ".weight", {nd.cout, nd.cin, nd.kernel, nd.kernel}});
+    } else if (nd.kind == OpKind::kDeconv) {
+      specs.push_back({nd.name + ".weight", {nd.cin, nd.cout, 4, 4}});
+    } else {
+      continue;
+    }
+    if (nd.bn_name.empty()) {
+      specs.push_back({nd.name + ".bias", {nd.cout}});
+    } else {
+      for (const char* s : {".weight", ".bias", ".running_mean", ".running_var"})
+        specs.push_back({nd.bn_name + s, {nd.cout}});
+    }
+  }
+  return specs;
+}
+
+}  // namespace camdepth

@@ -1,0 +1,74 @@
+#pragma once
+// The network as a graph of ops over tensors, built from an Architecture for one input shape.
+// The graph says what is computed; executors (the C++ reference and OpenCL) say how. Concats
+// are not ops: a concatenated tensor has segments and each producer writes its own segment.
+#include <string>
+#include <vector>
+
+#include "engine/architecture.h"
+
+namespace camdepth {
+
+enum class Layout { kPlain, kBlocked16 };  // NCHW, or NCHW16c with every segment 16-aligned
+
+struct Segment {
+  int channels = 0;
+  int logical_offset = 0;  // channel index in the concatenated tensor
+};
+
+struct TensorDef {
+  std::string name;
+  int n = 1, c = 0, h = 0, w = 0;
+  Layout layout = Layout::kBlocked16;
+  std::vector<Segment> segments;
+};
+
+// A part of a tensor: one segment, or (segment = -1, inputs only) all of it.
+struct View {
+  int tensor = -1;
+  int segment = -1;
+};
+
+enum class OpKind { kInputConvert, kConv, kDeconv, kMaxPool, kResize, kCamMaps, kHeads };
+
+struct Node {
+  OpKind kind = OpKind::kConv;
+  std::string name;     // parameter prefix of conv/deconv weights
+  std::string bn_name;  // batch-norm folded into this conv; empty: the conv has a bias
+  View input;           // tensor read; none for ops that make data from the request
+  View residual;        // tensor added before the activation (conv only)
+  View output;          // always one segment
+  int cin = 0, cout = 0, kernel = 1, stride = 1, pad = 0;
+  Activation activation = Activation::kNone;
+  float slope = 0.f;
+  bool align_corners = false;  // resize
+  bool normals = false;        // heads: the level predicts normals
+};
+
+struct Graph {
+  Architecture arch;
+  int n = 1, h = 0, w = 0;  // network input: batch and padded size
+  std::vector<TensorDef> tensors;
+  std::vector<Node> nodes;
+  int image = -1;          // plain NCHW, 3 channels
+  int depth_output = -1;   // plain heads output of the finest level: [inverse depth, confidence, ...]
+  int normals_output = -1; // plain heads output of the finest level with normals; normals at 2..4
+
+  // Which nodes read each tensor, in order; used for buffer lifetimes and halos.
+  std::vector<std::vector<int>> consumers() const;
+  double flops() const;
+};
+
+struct ParamSpec {
+  std::string name;
+  std::vector<int> shape;
+};
+
+// Builds the graph for batch n and padded input size h x w (multiples of size_multiple).
+Graph build_graph(const Architecture& arch, int n, int h, int w);
+// Every tensor a model file must hold for this architecture, in a stable order.
+std::vector<ParamSpec> parameter_specs(const Architecture& arch);
+
+int head_channels(bool normals);
+
+}  // namespace camdepth

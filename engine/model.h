@@ -1,0 +1,35 @@
+#pragma once
+// A model: its architecture and its weights, checked against each other. Batch-norms are
+// folded into the preceding convolutions here, once, so executors only see conv + bias.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/architecture.h"
+#include "engine/graph.h"
+#include "engine/safetensors.h"
+
+namespace camdepth {
+
+struct ConvWeights {
+  std::vector<float> weight;  // conv: [cout][cin][k][k]; deconv: [cin][cout][4][4]
+  std::vector<float> bias;    // [cout]
+};
+
+struct Model {
+  std::string path;
+  std::string id;       // metadata "id", else the architecture name
+  std::string version;  // metadata "version"
+  Architecture arch;
+  std::map<std::string, StoredTensor> tensors;
+
+  static Model load(const std::string& path);  // validates; throws kInvalidModel naming the tensor
+  static Model random(const Architecture& arch, uint64_t seed);
+  void save(const std::string& path, bool as_f16 = false) const;
+  int64_t parameter_count() const;
+  // Conv name -> folded weights, for every conv and deconv of the graph.
+  std::map<std::string, ConvWeights> folded() const;
+};
+
+}  // namespace camdepth

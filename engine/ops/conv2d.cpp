@@ -1,0 +1,113 @@
+#include "engine/error.h"
+#include "engine/ops/ops.h"
+
+namespace camdepth {
+
+size_t DeviceTensor::floats() const {
+  const size_t lanes = layout == Layout::kBlocked16 ? 16 : 1;
+  const size_t pitch_w = size_t(w) + 2 * halo;
+  const size_t body = size_t(n) * total * (size_t(h) + 2 * halo) * pitch_w * lanes;
+  // Tiles of the convolution read up to a tile of pixels past a row's end; past the last row
+  // those reads must stay inside the buffer (their results are never stored).
+  const size_t slack = (2 * pitch_w + 64) * lanes;
+  return body + slack;
+}
+
+namespace {
+
+cl::Buffer upload(Device& d, const std::vector<float>& v) {
+  return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * 4,
+                    const_cast<float*>(v.data()));
+}
+
+void choose_tiling(PackedConv& c) {
+  const int blocks = (c.cout + 15) / 16;
+  c.out_per_item = blocks % 2 == 0 ? 2 : 1;
+  c.groups = blocks / c.out_per_item;
+}
+
+std::vector<float> padded_bias(const ConvWeights& w, int cout) {
+  std::vector<float> b(size_t((cout + 15) / 16) * 16, 0.f);
+  for (int i = 0; i < cout; ++i) b[i] = w.bias[i];
+  return b;
+}
+
+}  // namespace
+
+PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int kernel, int stride,
+                     bool plain_input, const std::vector<int>& input_channels) {
+  PackedConv c;
+  c.plain_input = plain_input;
+  c.cin = cin;
+  c.cout = cout;
+  c.kernel = kernel;
+  c.stride = stride;
+  c.pad = kernel / 2;
+  choose_tiling(c);
+  const int kk = kernel * kernel, cob = c.out_per_item;
+  const int phys = static_cast<int>(input_channels.size());
+  std::vector<float> packed(size_t(c.groups) * phys * kk * cob * 16, 0.f);
+  // Blocked: [group][cin/16][tap][16 ci][cob*16 co]; plain: [group][cin][tap][cob*16 co].
+  for (int g = 0; g < c.groups; ++g)
+    for (int p = 0; p < phys; ++p) {
+      const int ci = input_channels[p];
+      if (ci < 0) continue;
+      for (int t = 0; t < kk; ++t)
+        for (int j = 0; j < cob * 16; ++j) {
+          const int co = g * cob * 16 + j;
+          if (co >= cout) continue;
+          const size_t dst = plain_input
+                                 ? ((size_t(g) * phys + p) * kk + t) * cob * 16 + j
+                                 : (((size_t(g) * (phys / 16) + p / 16) * kk + t) * 16 + p % 16) *
+                                           cob * 16 + j;
+          packed[dst] = w.weight[(size_t(co) * cin + ci) * kk + t];
+        }
+    }
+  c.weights = upload(d, packed);
+  c.bias = upload(d, padded_bias(w, cout));
+  return c;
+}
+
+void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
+                  const DeviceTensor* residual, Activation act, float slope) {
+  if (in.halo < c.pad) fail(ErrorKind::kDevice, "conv input halo smaller than its padding");
+  const std::string name = std::string(c.plain_input ? "conv2d_plain_co" : "conv2d_blocked_co") +
+                           (c.out_per_item == 2 ? "32" : "16");
+  cl::Kernel& k = d.kernel(name);
+  int a = 0;
+  k.setArg(a++, in.buffer);
+  k.setArg(a++, in.total);
+  k.setArg(a++, in.h);
+  k.setArg(a++, in.w);
+  k.setArg(a++, in.halo);
+  k.setArg(a++, in.offset);
+  k.setArg(a++, c.plain_input ? c.cin : in.span);
+  k.setArg(a++, c.weights);
+  k.setArg(a++, c.bias);
+  k.setArg(a++, out.buffer);
+  k.setArg(a++, out.total);
+  k.setArg(a++, out.h);
+  k.setArg(a++, out.w);
+  k.setArg(a++, out.halo);
+  k.setArg(a++, out.offset);
+  if (!c.plain_input) {
+    const DeviceTensor& r = residual ? *residual : out;
+    k.setArg(a++, r.buffer);
+    k.setArg(a++, r.total);
+    k.setArg(a++, r.halo);
+    k.setArg(a++, r.offset);
+    k.setArg(a++, residual ? 1 : 0);
+  } else if (residual) {
+    fail(ErrorKind::kDevice, "residual add on a plain-input convolution is not supported");
+  }
+  k.setArg(a++, c.kernel);
+  k.setArg(a++, c.stride);
+  k.setArg(a++, c.pad);
+  k.setArg(a++, static_cast<int>(act));
+  k.setArg(a++, slope);
+  k.setArg(a++, c.groups);
+  const int pix = d.params().conv_pixels;
+  d.launch(k, cl::NDRange((out.w + pix - 1) / pix, out.h, size_t(out.n) * c.groups));
+}
+
+}  // namespace camdepth

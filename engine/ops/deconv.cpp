@@ -1,0 +1,70 @@
+#include "engine/error.h"
+#include "engine/ops/ops.h"
+
+namespace camdepth {
+
+PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
+                       const std::vector<int>& input_channels) {
+  PackedConv c;
+  c.transposed = true;
+  c.cin = cin;
+  c.cout = cout;
+  c.kernel = 4;
+  c.stride = 2;
+  c.pad = 1;
+  const int blocks = (cout + 15) / 16;
+  c.out_per_item = blocks % 2 == 0 ? 2 : 1;
+  c.groups = blocks / c.out_per_item;
+  const int cob = c.out_per_item;
+  const int phys = static_cast<int>(input_channels.size());
+  // [group][cin/16][4 ky][16 ci][4 kx][cob*16 co] from PyTorch's [cin][cout][4][4].
+  std::vector<float> packed(size_t(c.groups) * phys * 16 * cob * 16, 0.f);
+  for (int g = 0; g < c.groups; ++g)
+    for (int p = 0; p < phys; ++p) {
+      const int ci = input_channels[p];
+      if (ci < 0) continue;
+      for (int ky = 0; ky < 4; ++ky)
+        for (int kx = 0; kx < 4; ++kx)
+          for (int j = 0; j < cob * 16; ++j) {
+            const int co = g * cob * 16 + j;
+            if (co >= cout) continue;
+            const size_t dst =
+                ((((size_t(g) * (phys / 16) + p / 16) * 4 + ky) * 16 + p % 16) * 4 + kx) * cob * 16 + j;
+            packed[dst] = w.weight[((size_t(ci) * cout + co) * 4 + ky) * 4 + kx];
+          }
+    }
+  std::vector<float> bias(size_t(blocks) * 16, 0.f);
+  for (int i = 0; i < cout; ++i) bias[i] = w.bias[i];
+  c.weights = cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, packed.size() * 4,
+                         packed.data());
+  c.bias = cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bias.size() * 4,
+                      bias.data());
+  return c;
+}
+
+void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in,
+                    const DeviceTensor& out, Activation act, float slope) {
+  if (in.halo < 1) fail(ErrorKind::kDevice, "up-convolution input needs a one-pixel halo");
+  cl::Kernel& k = d.kernel(c.out_per_item == 2 ? "deconv4x4s2_co32" : "deconv4x4s2_co16");
+  int a = 0;
+  k.setArg(a++, in.buffer);
+  k.setArg(a++, in.total);
+  k.setArg(a++, in.h);
+  k.setArg(a++, in.w);
+  k.setArg(a++, in.halo);
+  k.setArg(a++, in.offset);
+  k.setArg(a++, in.span);
+  k.setArg(a++, c.weights);
+  k.setArg(a++, c.bias);
+  k.setArg(a++, out.buffer);
+  k.setArg(a++, out.total);
+  k.setArg(a++, out.halo);
+  k.setArg(a++, out.offset);
+  k.setArg(a++, static_cast<int>(act));
+  k.setArg(a++, slope);
+  k.setArg(a++, c.groups);
+  constexpr int kPositions = 4;  // DPIX in deconv.cl
+  d.launch(k, cl::NDRange((in.w + kPositions - 1) / kPositions, out.h, size_t(out.n) * c.groups));
+}
+
+}  // namespace camdepth

@@ -1,0 +1,61 @@
+#pragma once
+// Host side of every OpenCL kernel family: weight packing and enqueueing. One .cpp per
+// family, beside its kernels/<family>.cl. Nothing here waits: callers enqueue a whole network
+// on the device's in-order queue and wait once.
+#include <vector>
+
+#include "engine/architecture.h"
+#include "engine/device.h"
+#include "engine/graph.h"
+#include "engine/model.h"
+
+namespace camdepth {
+
+// A view of an activation buffer. Blocked: `total` channel blocks of 16, the view starts at
+// block `offset` and spans `span` blocks. Plain: counts are channels.
+struct DeviceTensor {
+  cl::Buffer buffer;
+  Layout layout = Layout::kBlocked16;
+  int n = 1, h = 0, w = 0, halo = 0;
+  int total = 0, offset = 0, span = 0;
+
+  size_t floats() const;  // buffer size this tensor needs, slack for tile over-reads included
+};
+
+struct PackedConv {
+  cl::Buffer weights, bias;
+  bool transposed = false, plain_input = false;
+  int cin = 0, cout = 0, kernel = 1, stride = 1, pad = 0;
+  int out_per_item = 2;  // channel blocks per work-item (1 or 2)
+  int groups = 0;        // work-item groups along output channels
+};
+
+// input_channels[i]: the logical input channel stored at physical channel i of the input view
+// (blocked: span * 16 entries), or -1 for a zero-padding lane.
+PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int kernel, int stride,
+                     bool plain_input, const std::vector<int>& input_channels);
+PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
+                       const std::vector<int>& input_channels);
+
+void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
+                  const DeviceTensor* residual, Activation act, float slope);
+void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in,
+                    const DeviceTensor& out, Activation act, float slope);
+void enqueue_maxpool(Device& d, const DeviceTensor& in, const DeviceTensor& out);
+void enqueue_resize(Device& d, const DeviceTensor& in, const DeviceTensor& out,
+                    bool align_corners);
+// intrinsics: float4 (fx, fy, cx, cy) per sample of the network input full_w x full_h.
+void enqueue_camconv_maps(Device& d, const cl::Buffer& intrinsics, int full_w, int full_h,
+                          const DeviceTensor& out);
+// depth_scale: one float per sample (f_n / f, or 1).
+void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale,
+                   bool softplus, bool normals, const DeviceTensor& out);
+void enqueue_input_convert(Device& d, const cl::Buffer& rgb, int valid_w, int valid_h,
+                           const Architecture& arch, const DeviceTensor& out);
+// Writes planar [channels][out_h][out_w] floats of sample n to dst.
+void enqueue_sample_output(Device& d, const DeviceTensor& src, int n, int c0, int channels,
+                           float scale_x, float scale_y, bool normalize, const cl::Buffer& dst,
+                           int out_w, int out_h);
+void enqueue_clear_halo(Device& d, const DeviceTensor& whole_tensor);
+
+}  // namespace camdepth

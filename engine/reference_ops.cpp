@@ -1,0 +1,216 @@
+#include "engine/reference_ops.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace camdepth::ref {
+
+float activate(float v, Activation a, float slope) {
+  switch (a) {
+    case Activation::kNone: return v;
+    case Activation::kRelu: return v > 0 ? v : 0;
+    case Activation::kLeakyRelu: return v > 0 ? v : slope * v;
+    case Activation::kElu: return v > 0 ? v : std::expm1(v);
+  }
+  return v;
+}
+
+void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel,
+            int stride, int pad, Activation act, float slope, const ConstSlice* residual,
+            Slice out) {
+  const Tensor& src = *in.t;
+  for (int n = 0; n < src.n; ++n)
+    for (int co = 0; co < cout; ++co)
+      for (int oy = 0; oy < out.t->h; ++oy)
+        for (int ox = 0; ox < out.t->w; ++ox) {
+          double acc = bias ? bias[co] : 0.0;
+          for (int ci = 0; ci < in.channels; ++ci)
+            for (int ky = 0; ky < kernel; ++ky) {
+              const int iy = oy * stride + ky - pad;
+              if (iy < 0 || iy >= src.h) continue;
+              for (int kx = 0; kx < kernel; ++kx) {
+                const int ix = ox * stride + kx - pad;
+                if (ix < 0 || ix >= src.w) continue;
+                acc += double(in.at(n, ci, iy, ix)) *
+                       weight[((size_t(co) * in.channels + ci) * kernel + ky) * kernel + kx];
+              }
+            }
+          if (residual) acc += residual->at(n, co, oy, ox);
+          out.t->at(n, out.offset + co, oy, ox) = activate(float(acc), act, slope);
+        }
+}
+
+void deconv4x4s2(ConstSlice in, const float* weight, const float* bias, int cout, Activation act,
+                 float slope, Slice out) {
+  const Tensor& src = *in.t;
+  for (int n = 0; n < src.n; ++n)
+    for (int co = 0; co < cout; ++co)
+      for (int oy = 0; oy < out.t->h; ++oy)
+        for (int ox = 0; ox < out.t->w; ++ox) {
+          double acc = bias ? bias[co] : 0.0;
+          // oy = 2 * iy - 1 + ky
+          for (int ky = 0; ky < 4; ++ky) {
+            const int ty = oy + 1 - ky;
+            if (ty < 0 || ty % 2 != 0 || ty / 2 >= src.h) continue;
+            for (int kx = 0; kx < 4; ++kx) {
+              const int tx = ox + 1 - kx;
+              if (tx < 0 || tx % 2 != 0 || tx / 2 >= src.w) continue;
+              for (int ci = 0; ci < in.channels; ++ci)
+                acc += double(in.at(n, ci, ty / 2, tx / 2)) *
+                       weight[((size_t(ci) * cout + co) * 4 + ky) * 4 + kx];
+            }
+          }
+          out.t->at(n, out.offset + co, oy, ox) = activate(float(acc), act, slope);
+        }
+}
+
+void maxpool3x3s2(ConstSlice in, Slice out) {
+  const Tensor& src = *in.t;
+  for (int n = 0; n < src.n; ++n)
+    for (int c = 0; c < in.channels; ++c)
+      for (int oy = 0; oy < out.t->h; ++oy)
+        for (int ox = 0; ox < out.t->w; ++ox) {
+          float m = -std::numeric_limits<float>::infinity();
+          for (int ky = 0; ky < 3; ++ky)
+            for (int kx = 0; kx < 3; ++kx) {
+              const int iy = oy * 2 + ky - 1, ix = ox * 2 + kx - 1;
+              if (iy >= 0 && iy < src.h && ix >= 0 && ix < src.w)
+                m = std::max(m, in.at(n, c, iy, ix));
+            }
+          out.t->at(n, out.offset + c, oy, ox) = m;
+        }
+}
+
+namespace {
+
+// Source coordinate and neighbours of destination index d, PyTorch's bilinear convention.
+struct Tap {
+  int i0, i1;
+  float t;
+};
+Tap source_tap(int d, int in_size, int out_size, bool align_corners) {
+  float s;
+  if (align_corners) {
+    s = out_size > 1 ? float(d) * float(in_size - 1) / float(out_size - 1) : 0.f;
+  } else {
+    s = std::max((float(d) + 0.5f) * float(in_size) / float(out_size) - 0.5f, 0.f);
+  }
+  const int i0 = std::min(int(s), in_size - 1);
+  return {i0, std::min(i0 + 1, in_size - 1), s - float(i0)};
+}
+
+float lerp2(ConstSlice in, int n, int c, const Tap& ty, const Tap& tx) {
+  const float top = in.at(n, c, ty.i0, tx.i0) * (1 - tx.t) + in.at(n, c, ty.i0, tx.i1) * tx.t;
+  const float bot = in.at(n, c, ty.i1, tx.i0) * (1 - tx.t) + in.at(n, c, ty.i1, tx.i1) * tx.t;
+  return top * (1 - ty.t) + bot * ty.t;
+}
+
+// Full-resolution coordinate sampled by level index j (bilinear, align_corners=True).
+double full_coordinate(int j, int level_size, int full_size) {
+  return level_size > 1 ? double(j) * (full_size - 1) / (level_size - 1) : 0.0;
+}
+
+double interpolated_atan(double x_full, int full_size, double c, double f) {
+  const int x0 = std::min(int(x_full), full_size - 1);
+  const int x1 = std::min(x0 + 1, full_size - 1);
+  const double t = x_full - x0;
+  return (1 - t) * std::atan((x0 - c + 0.5) / f) + t * std::atan((x1 - c + 0.5) / f);
+}
+
+}  // namespace
+
+void resize_bilinear(ConstSlice in, bool align_corners, Slice out) {
+  const Tensor& src = *in.t;
+  for (int n = 0; n < src.n; ++n)
+    for (int c = 0; c < in.channels; ++c)
+      for (int oy = 0; oy < out.t->h; ++oy) {
+        const Tap ty = source_tap(oy, src.h, out.t->h, align_corners);
+        for (int ox = 0; ox < out.t->w; ++ox) {
+          const Tap tx = source_tap(ox, src.w, out.t->w, align_corners);
+          out.t->at(n, out.offset + c, oy, ox) = lerp2(in, n, c, ty, tx);
+        }
+      }
+}
+
+void camconv_maps(const std::vector<Intrinsics>& k, int full_w, int full_h, Slice out) {
+  Tensor& t = *out.t;
+  for (int n = 0; n < t.n; ++n)
+    for (int y = 0; y < t.h; ++y) {
+      const double yf = full_coordinate(y, t.h, full_h);
+      for (int x = 0; x < t.w; ++x) {
+        const double xf = full_coordinate(x, t.w, full_w);
+        const double v[6] = {
+            xf / (full_w - 1) * 2 - 1,
+            yf / (full_h - 1) * 2 - 1,
+            interpolated_atan(xf, full_w, k[n].cx, k[n].fx),
+            interpolated_atan(yf, full_h, k[n].cy, k[n].fy),
+            (xf - k[n].cx + 0.5) / 320.0,
+            (yf - k[n].cy + 0.5) / 320.0,
+        };
+        for (int c = 0; c < 6; ++c) t.at(n, out.offset + c, y, x) = float(v[c]);
+      }
+    }
+}
+
+void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalization,
+           bool softplus, const std::vector<Intrinsics>& k, Slice out) {
+  const Tensor& src = *raw.t;
+  for (int n = 0; n < src.n; ++n) {
+    const float scale = focal_normalization ? float(*focal_normalization / k[n].mean_focal()) : 1.f;
+    for (int y = 0; y < src.h; ++y)
+      for (int x = 0; x < src.w; ++x) {
+        float xi = raw.at(n, 0, y, x);
+        if (softplus) xi = xi > 20.f ? xi : std::log1p(std::exp(xi));
+        out.t->at(n, out.offset + 0, y, x) = xi * scale;
+        out.t->at(n, out.offset + 1, y, x) = 1.f / (1.f + std::exp(-raw.at(n, 1, y, x)));
+        if (!normals) continue;
+        const float a = raw.at(n, 2, y, x), b = raw.at(n, 3, y, x), c = raw.at(n, 4, y, x);
+        const float len = std::max(std::sqrt(a * a + b * b + c * c), 1e-12f);
+        out.t->at(n, out.offset + 2, y, x) = a / len;
+        out.t->at(n, out.offset + 3, y, x) = b / len;
+        out.t->at(n, out.offset + 4, y, x) = c / len;
+      }
+  }
+}
+
+void input_convert(const uint8_t* rgb, int valid_w, int valid_h, const Architecture& arch,
+                   Slice out) {
+  Tensor& t = *out.t;
+  for (int n = 0; n < t.n; ++n)
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < t.h; ++y)
+        for (int x = 0; x < t.w; ++x) {
+          float v = 0.f;
+          if (x < valid_w && y < valid_h) {
+            const uint8_t p = rgb[((size_t(n) * valid_h + y) * valid_w + x) * 3 + c];
+            v = (p / 255.f - arch.input_mean[c]) / arch.input_std[c];
+          }
+          t.at(n, out.offset + c, y, x) = v;
+        }
+}
+
+void sample_output(ConstSlice pred, int n, int c0, int channels, float scale_x, float scale_y,
+                   bool normalize, int out_w, int out_h, float* dst) {
+  const Tensor& src = *pred.t;
+  auto tap = [](float s, int size) {
+    s = std::max(s, 0.f);
+    const int i0 = std::min(int(s), size - 1);
+    return Tap{i0, std::min(i0 + 1, size - 1), s - float(i0)};
+  };
+  for (int v = 0; v < out_h; ++v) {
+    const Tap ty = tap((v + 0.5f) * scale_y - 0.5f, src.h);
+    for (int u = 0; u < out_w; ++u) {
+      const Tap tx = tap((u + 0.5f) * scale_x - 0.5f, src.w);
+      float s[3] = {0, 0, 0};
+      for (int c = 0; c < channels; ++c) s[c] = lerp2(pred, n, c0 + c, ty, tx);
+      if (normalize) {
+        const float len = std::max(std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]), 1e-12f);
+        for (float& x : s) x /= len;
+      }
+      for (int c = 0; c < channels; ++c) dst[(size_t(c) * out_h + v) * out_w + u] = s[c];
+    }
+  }
+}
+
+}  // namespace camdepth::ref

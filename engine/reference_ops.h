@@ -1,0 +1,69 @@
+#pragma once
+// Plain C++ definitions of every op, written for clarity rather than speed. They are the
+// ground truth the OpenCL kernels are tested against, and their semantics follow PyTorch
+// (conv2d, conv_transpose2d, max_pool2d, interpolate) so that trained weights mean the same.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "engine/architecture.h"
+#include "engine/camera.h"
+
+namespace camdepth::ref {
+
+struct Tensor {  // NCHW float
+  int n = 0, c = 0, h = 0, w = 0;
+  std::vector<float> data;
+  Tensor() = default;
+  Tensor(int n_, int c_, int h_, int w_) : n(n_), c(c_), h(h_), w(w_), data(size_t(n_) * c_ * h_ * w_) {}
+  float& at(int in, int ic, int y, int x) { return data[((size_t(in) * c + ic) * h + y) * w + x]; }
+  float at(int in, int ic, int y, int x) const {
+    return data[((size_t(in) * c + ic) * h + y) * w + x];
+  }
+};
+
+// A channel range of a tensor: what a producer writes, or a consumer reads, of a concat.
+struct ConstSlice {
+  const Tensor* t;
+  int offset;
+  int channels;
+  float at(int n, int c, int y, int x) const { return t->at(n, offset + c, y, x); }
+};
+struct Slice {
+  Tensor* t;
+  int offset;
+  int channels;
+  operator ConstSlice() const { return {t, offset, channels}; }
+};
+inline ConstSlice whole(const Tensor& t) { return {&t, 0, t.c}; }
+inline Slice whole(Tensor& t) { return {&t, 0, t.c}; }
+
+float activate(float v, Activation a, float slope);
+
+// weight [cout][cin][k][k], padding k/2 on every side (same as the graph).
+void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel,
+            int stride, int pad, Activation act, float slope, const ConstSlice* residual,
+            Slice out);
+// weight [cin][cout][4][4]; stride 2, padding 1: out = 2 * in.
+void deconv4x4s2(ConstSlice in, const float* weight, const float* bias, int cout, Activation act,
+                 float slope, Slice out);
+void maxpool3x3s2(ConstSlice in, Slice out);
+void resize_bilinear(ConstSlice in, bool align_corners, Slice out);
+// Six maps [nc_x, nc_y, fov_x, fov_y, cc_x, cc_y] at the size of out, for a network input of
+// full_w x full_h and one intrinsics per sample.
+void camconv_maps(const std::vector<Intrinsics>& k, int full_w, int full_h, Slice out);
+// raw [inverse depth, confidence, (normals x3)] -> activated; inverse depth de-normalized
+// with f_n / mean focal of each sample when focal normalization is on.
+void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalization,
+           bool softplus, const std::vector<Intrinsics>& k, Slice out);
+// 8-bit RGB, n images of valid_w x valid_h packed one after another, to the normalized input;
+// the padding beyond the valid region is zero.
+void input_convert(const uint8_t* rgb, int valid_w, int valid_h, const Architecture& arch,
+                   Slice out);
+// Samples channels [c0, c0 + channels) of sample n of a prediction onto an output grid of
+// out_w x out_h whose pixel u maps to prediction coordinate (u + 0.5) * scale - 0.5; with
+// normalize, each sampled 3-vector is rescaled to unit length. dst: planar [channels][h][w].
+void sample_output(ConstSlice pred, int n, int c0, int channels, float scale_x, float scale_y,
+                   bool normalize, int out_w, int out_h, float* dst);
+
+}  // namespace camdepth::ref

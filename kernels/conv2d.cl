@@ -1,0 +1,158 @@
+// Direct convolution, any square kernel, stride and padding, on blocked activations.
+//
+// Each work-item computes COB*16 output channels for PIX consecutive output pixels of one row,
+// keeping COB*PIX float16 accumulators in registers; every input value is broadcast into
+// COB fused multiply-adds. Weights are pre-packed as [group][cin/16][k*k][16 ci][COB*16 co].
+// No local memory and no barriers: on CPU OpenCL (PoCL) they make the compiler spill.
+// Bias, residual add and activation are fused into the store; stores go to a channel-block
+// offset of the output so that concatenations cost nothing.
+
+#ifndef PIX
+#define PIX 8
+#endif
+
+inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, int in_w,
+                              int in_halo, int in_cb0, int cin_blocks, __global const float* wt,
+                              __global const float* bias, __global float* out, int out_cbt,
+                              int out_h, int out_w, int out_halo, int out_cb0,
+                              __global const float* res, int res_cbt, int res_halo, int res_cb0,
+                              int has_res, int k, int stride, int pad, int act, float slope,
+                              int groups, const int COB) {
+  const int ox0 = get_global_id(0) * PIX;
+  const int oy = get_global_id(1);
+  const int n = get_global_id(2) / groups;
+  const int g = get_global_id(2) % groups;
+  const int kk = k * k;
+  const int pitch_w = in_w + 2 * in_halo;
+  const size_t plane = (size_t)(in_h + 2 * in_halo) * pitch_w * 16;
+  const int step = stride * 16;
+
+  float16 acc[2][PIX];
+#pragma unroll
+  for (int c = 0; c < 2; ++c)
+#pragma unroll
+    for (int p = 0; p < PIX; ++p) acc[c][p] = (float16)(0.0f);
+
+  __global const float* ibase = in + blocked_index(n, in_cb0, oy * stride - pad,
+                                                   ox0 * stride - pad, in_cbt, in_h, in_w,
+                                                   in_halo);
+  __global const float16* wp = (__global const float16*)wt + (size_t)g * cin_blocks * kk * 16 * COB;
+  for (int cb = 0; cb < cin_blocks; ++cb) {
+    __global const float* icb = ibase + cb * plane;
+    for (int t = 0; t < kk; ++t) {
+      const int ky = t / k;
+      const int kx = t - ky * k;
+      __global const float* ip = icb + (ky * pitch_w + kx) * 16;
+#pragma unroll
+      for (int ci = 0; ci < 16; ++ci) {
+        const float16 w0 = wp[ci * COB];
+        const float16 w1 = COB > 1 ? wp[ci * COB + 1] : (float16)(0.0f);
+#pragma unroll
+        for (int p = 0; p < PIX; ++p) {
+          const float16 x = (float16)(ip[p * step + ci]);
+          acc[0][p] = fma(x, w0, acc[0][p]);
+          if (COB > 1) acc[1][p] = fma(x, w1, acc[1][p]);
+        }
+      }
+      wp += 16 * COB;
+    }
+  }
+
+#pragma unroll
+  for (int c = 0; c < COB; ++c) {
+    const int cb = g * COB + c;
+    const float16 b = vload16(0, bias + cb * 16);
+#pragma unroll
+    for (int p = 0; p < PIX; ++p) {
+      const int ox = ox0 + p;
+      if (ox >= out_w) break;
+      float16 v = acc[c][p] + b;
+      if (has_res)
+        v += vload16(0, res + blocked_index(n, res_cb0 + cb, oy, ox, res_cbt, out_h, out_w,
+                                            res_halo));
+      vstore16(activate16(v, act, slope), 0,
+               out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+    }
+  }
+}
+
+#define CONV_BLOCKED_ARGS                                                                       \
+  __global const float *in, int in_cbt, int in_h, int in_w, int in_halo, int in_cb0,            \
+      int cin_blocks, __global const float *wt, __global const float *bias, __global float *out, \
+      int out_cbt, int out_h, int out_w, int out_halo, int out_cb0, __global const float *res,  \
+      int res_cbt, int res_halo, int res_cb0, int has_res, int k, int stride, int pad, int act, \
+      float slope, int groups
+#define CONV_BLOCKED_PASS                                                                      \
+  in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_h, out_w, \
+      out_halo, out_cb0, res, res_cbt, res_halo, res_cb0, has_res, k, stride, pad, act, slope, \
+      groups
+
+__kernel void conv2d_blocked_co32(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 2); }
+__kernel void conv2d_blocked_co16(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 1); }
+
+// The same for a plain NCHW input with few channels (the RGB stem): weights are packed as
+// [group][cin][k*k][COB*16 co] and the channel loop is a runtime loop.
+inline void conv_plain_tile(__global const float* in, int in_ct, int in_h, int in_w,
+                            int in_halo, int in_c0, int cin, __global const float* wt,
+                            __global const float* bias, __global float* out, int out_cbt,
+                            int out_h, int out_w, int out_halo, int out_cb0, int k, int stride,
+                            int pad, int act, float slope, int groups, const int COB) {
+  const int ox0 = get_global_id(0) * PIX;
+  const int oy = get_global_id(1);
+  const int n = get_global_id(2) / groups;
+  const int g = get_global_id(2) % groups;
+  const int kk = k * k;
+  const int pitch_w = in_w + 2 * in_halo;
+  const size_t plane = (size_t)(in_h + 2 * in_halo) * pitch_w;
+
+  float16 acc[2][PIX];
+#pragma unroll
+  for (int c = 0; c < 2; ++c)
+#pragma unroll
+    for (int p = 0; p < PIX; ++p) acc[c][p] = (float16)(0.0f);
+
+  __global const float* ibase =
+      in + plain_index(n, in_c0, oy * stride - pad, ox0 * stride - pad, in_ct, in_h, in_w, in_halo);
+  __global const float16* wp = (__global const float16*)wt + (size_t)g * cin * kk * COB;
+  for (int ci = 0; ci < cin; ++ci) {
+    for (int ky = 0; ky < k; ++ky) {
+      __global const float* ip = ibase + ci * plane + ky * pitch_w;
+      for (int kx = 0; kx < k; ++kx) {
+        const float16 w0 = wp[0];
+        const float16 w1 = COB > 1 ? wp[1] : (float16)(0.0f);
+#pragma unroll
+        for (int p = 0; p < PIX; ++p) {
+          const float16 x = (float16)(ip[p * stride + kx]);
+          acc[0][p] = fma(x, w0, acc[0][p]);
+          if (COB > 1) acc[1][p] = fma(x, w1, acc[1][p]);
+        }
+        wp += COB;
+      }
+    }
+  }
+
+#pragma unroll
+  for (int c = 0; c < COB; ++c) {
+    const int cb = g * COB + c;
+    const float16 b = vload16(0, bias + cb * 16);
+#pragma unroll
+    for (int p = 0; p < PIX; ++p) {
+      const int ox = ox0 + p;
+      if (ox >= out_w) break;
+      vstore16(activate16(acc[c][p] + b, act, slope), 0,
+               out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+    }
+  }
+}
+
+#define CONV_PLAIN_ARGS                                                                         \
+  __global const float *in, int in_ct, int in_h, int in_w, int in_halo, int in_c0, int cin,    \
+      __global const float *wt, __global const float *bias, __global float *out, int out_cbt,   \
+      int out_h, int out_w, int out_halo, int out_cb0, int k, int stride, int pad, int act,     \
+      float slope, int groups
+#define CONV_PLAIN_PASS                                                                   \
+  in, in_ct, in_h, in_w, in_halo, in_c0, cin, wt, bias, out, out_cbt, out_h, out_w, out_halo, \
+      out_cb0, k, stride, pad, act, slope, groups
+
+__kernel void conv2d_plain_co32(CONV_PLAIN_ARGS) { conv_plain_tile(CONV_PLAIN_PASS, 2); }
+__kernel void conv2d_plain_co16(CONV_PLAIN_ARGS) { conv_plain_tile(CONV_PLAIN_PASS, 1); }

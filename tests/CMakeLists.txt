@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(camdepth_testutil STATIC testutil.cpp)
+target_link_libraries(camdepth_testutil PUBLIC camdepth_engine GTest::gtest)
+
+foreach(t ops)
+  add_executable(test_${t} test_${t}.cpp)
+  target_link_libraries(test_${t} PRIVATE camdepth_testutil GTest::gtest_main)
+  target_compile_definitions(test_${t} PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+
+# The command itself, as a user runs it.
+add_test(NAME cli_predict
+         COMMAND ${CMAKE_COMMAND} -DCAMDEPTH=$<TARGET_FILE:camdepth>
+                 -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
+set_tests_properties(cli_predict PROPERTIES TIMEOUT 600)

@@ -1,0 +1,262 @@
+// Every OpenCL kernel against its plain C++ reference, on random shapes with odd sizes that
+// are not multiples of any work-group or tile size. Fixed seeds; parameters in every message.
+#include <sstream>
+
+#include "tests/testutil.h"
+
+namespace camdepth::test {
+namespace {
+
+using ref::whole;
+
+struct ConvCase {
+  int n, cin, cout, h, w, k, stride;
+  Activation act;
+  bool residual;
+  std::string str() const {
+    std::ostringstream o;
+    o << "n=" << n << " cin=" << cin << " cout=" << cout << " h=" << h << " w=" << w << " k=" << k
+      << " stride=" << stride << " act=" << activation_name(act) << " residual=" << residual;
+    return o.str();
+  }
+};
+
+std::vector<ConvCase> conv_cases(bool plain) {
+  std::mt19937 rng(plain ? 7 : 42);
+  const int cins[] = {1, 3, 16, 21, 37, 64};
+  const int couts[] = {2, 5, 16, 32, 40, 48, 70};
+  const int ks[] = {1, 3, 3, 5, 7};
+  std::vector<ConvCase> out;
+  for (int i = 0; i < 14; ++i) {
+    ConvCase c;
+    c.n = 1 + int(rng() % 2);
+    c.cin = plain ? 1 + int(rng() % 4) : cins[rng() % 6];
+    c.cout = couts[rng() % 7];
+    c.h = 1 + int(rng() % 23);
+    c.w = 1 + int(rng() % 29);
+    c.k = ks[rng() % 5];
+    c.stride = 1 + int(rng() % 2);
+    c.act = static_cast<Activation>(rng() % 4);
+    c.residual = !plain && rng() % 2;
+    out.push_back(c);
+  }
+  out.push_back({1, plain ? 3 : 64, 64, 17, 33, 3, 1, Activation::kRelu, !plain});
+  out.push_back({2, plain ? 3 : 32, 16, 9, 8, plain ? 7 : 3, 2, Activation::kLeakyRelu, false});
+  return out;
+}
+
+void run_conv_case(const ConvCase& c, bool plain) {
+  std::mt19937 rng(1234 + c.cin * 31 + c.cout * 7 + c.h + c.w);
+  const ref::Tensor in = random_tensor(rng, c.n, c.cin, c.h, c.w);
+  const int pad = c.k / 2;
+  const int oh = (c.h + 2 * pad - c.k) / c.stride + 1, ow = (c.w + 2 * pad - c.k) / c.stride + 1;
+  ConvWeights w;
+  w.weight = random_floats(rng, size_t(c.cout) * c.cin * c.k * c.k);
+  w.bias = random_floats(rng, c.cout);
+  const ref::Tensor res = random_tensor(rng, c.n, c.cout, oh, ow);
+
+  ref::Tensor want(c.n, c.cout, oh, ow);
+  const ref::ConstSlice rs = whole(res);
+  ref::conv2d(whole(in), w.weight.data(), w.bias.data(), c.cout, c.k, c.stride, pad, c.act, 0.1f,
+              c.residual ? &rs : nullptr, whole(want));
+
+  const Layout in_layout = plain ? Layout::kPlain : Layout::kBlocked16;
+  // Views inside larger tensors: input at offset 1, output and residual at block offset 1.
+  const DeviceTensor din = upload(in, in_layout, pad + 1, 1, 0);
+  const DeviceTensor dres = upload(res, Layout::kBlocked16, 0, 1, 0);
+  const DeviceTensor dout = alloc(c.n, c.cout, oh, ow, Layout::kBlocked16, 1, 1, (c.cout + 15) / 16 + 2);
+  const PackedConv p = pack_conv(device(), w, c.cin, c.cout, c.k, c.stride, plain,
+                                 identity_channels(c.cin, in_layout));
+  enqueue_conv(device(), p, din, dout, c.residual ? &dres : nullptr, c.act, 0.1f);
+  expect_close(download(dout, c.cout).data, want.data, 1e-3f, 1e-4f, c.str());
+}
+
+TEST(Conv2d, BlockedMatchesReference) {
+  for (const ConvCase& c : conv_cases(false)) run_conv_case(c, false);
+}
+
+TEST(Conv2d, PlainInputMatchesReference) {
+  for (const ConvCase& c : conv_cases(true)) run_conv_case(c, true);
+}
+
+TEST(Conv2d, ConcatenatedInputWithPaddedSegments) {
+  // Input of two segments (6 maps + 21 features), each padded to 16 lanes on the device.
+  std::mt19937 rng(5);
+  const int n = 1, h = 11, w = 13, cout = 24;
+  const ref::Tensor a = random_tensor(rng, n, 6, h, w), b = random_tensor(rng, n, 21, h, w);
+  ref::Tensor cat(n, 27, h, w);
+  for (int c = 0; c < 27; ++c)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) cat.at(0, c, y, x) = c < 6 ? a.at(0, c, y, x) : b.at(0, c - 6, y, x);
+  ConvWeights wt{random_floats(rng, size_t(cout) * 27 * 9), random_floats(rng, cout)};
+  ref::Tensor want(n, cout, h, w);
+  ref::conv2d(whole(cat), wt.weight.data(), wt.bias.data(), cout, 3, 1, 1, Activation::kNone, 0,
+              nullptr, whole(want));
+  // Device: segment 0 in block 0, segment 1 in blocks 1..2.
+  DeviceTensor din = alloc(n, 48, h, w, Layout::kBlocked16, 1, 0, 3, 0.f);
+  {
+    const DeviceTensor da = upload(a, Layout::kBlocked16, 1, 0, 3);
+    const DeviceTensor db = upload(b, Layout::kBlocked16, 1, 1, 3);
+    std::vector<float> ha(da.floats()), hb(db.floats());
+    device().queue().enqueueReadBuffer(da.buffer, CL_TRUE, 0, ha.size() * 4, ha.data());
+    device().queue().enqueueReadBuffer(db.buffer, CL_TRUE, 0, hb.size() * 4, hb.data());
+    const size_t plane = size_t(h + 2) * (w + 2) * 16;
+    for (size_t i = 0; i < ha.size(); ++i)
+      if (i >= plane) ha[i] = hb[i];  // blocks 1, 2 from b
+    device().queue().enqueueWriteBuffer(din.buffer, CL_TRUE, 0, ha.size() * 4, ha.data());
+  }
+  std::vector<int> map;
+  for (int i = 0; i < 16; ++i) map.push_back(i < 6 ? i : -1);
+  for (int i = 0; i < 32; ++i) map.push_back(i < 21 ? 6 + i : -1);
+  const PackedConv p = pack_conv(device(), wt, 27, cout, 3, 1, false, map);
+  const DeviceTensor dout = alloc(n, cout, h, w, Layout::kBlocked16, 0);
+  enqueue_conv(device(), p, din, dout, nullptr, Activation::kNone, 0);
+  expect_close(download(dout, cout).data, want.data, 1e-3f, 1e-4f, "concat 6+21 -> 24");
+}
+
+TEST(Deconv4x4s2, MatchesReference) {
+  std::mt19937 rng(99);
+  const int cins[] = {2, 5, 16, 32, 45};
+  const int couts[] = {2, 5, 16, 32, 48};
+  for (int i = 0; i < 12; ++i) {
+    const int n = 1 + int(rng() % 2), cin = cins[rng() % 5], cout = couts[rng() % 5];
+    const int h = 1 + int(rng() % 13), w = 1 + int(rng() % 17);
+    const Activation act = static_cast<Activation>(rng() % 4);
+    std::ostringstream what;
+    what << "n=" << n << " cin=" << cin << " cout=" << cout << " h=" << h << " w=" << w
+         << " act=" << activation_name(act);
+    const ref::Tensor in = random_tensor(rng, n, cin, h, w);
+    ConvWeights wt{random_floats(rng, size_t(cin) * cout * 16), random_floats(rng, cout)};
+    ref::Tensor want(n, cout, 2 * h, 2 * w);
+    ref::deconv4x4s2(whole(in), wt.weight.data(), wt.bias.data(), cout, act, 0.1f, whole(want));
+    const DeviceTensor din = upload(in, Layout::kBlocked16, 1, 1, 0);
+    const DeviceTensor dout = alloc(n, cout, 2 * h, 2 * w, Layout::kBlocked16, 1, 2, 0);
+    const PackedConv p =
+        pack_deconv(device(), wt, cin, cout, identity_channels(cin, Layout::kBlocked16));
+    enqueue_deconv(device(), p, din, dout, act, 0.1f);
+    expect_close(download(dout, cout).data, want.data, 1e-3f, 1e-4f, what.str());
+  }
+}
+
+TEST(MaxPool3x3s2, MatchesReference) {
+  std::mt19937 rng(3);
+  for (int i = 0; i < 8; ++i) {
+    const int n = 1 + int(rng() % 2), c = 1 + int(rng() % 40), h = 1 + int(rng() % 20),
+              w = 1 + int(rng() % 20);
+    const ref::Tensor in = random_tensor(rng, n, c, h, w);
+    ref::Tensor want(n, c, (h - 1) / 2 + 1, (w - 1) / 2 + 1);
+    ref::maxpool3x3s2(whole(in), whole(want));
+    const DeviceTensor din = upload(in, Layout::kBlocked16, 1);
+    const DeviceTensor dout = alloc(n, c, want.h, want.w, Layout::kBlocked16, 2);
+    enqueue_maxpool(device(), din, dout);
+    expect_close(download(dout, c).data, want.data, 0, 1e-6f,
+                 "c=" + std::to_string(c) + " h=" + std::to_string(h) + " w=" + std::to_string(w));
+  }
+}
+
+TEST(ResizeBilinear, MatchesReferenceBothConventions) {
+  std::mt19937 rng(11);
+  for (int i = 0; i < 10; ++i) {
+    const int n = 1 + int(rng() % 2), c = 1 + int(rng() % 20);
+    const int h = 1 + int(rng() % 15), w = 1 + int(rng() % 15);
+    const int oh = 1 + int(rng() % 31), ow = 1 + int(rng() % 31);
+    const bool ac = i % 2;
+    const ref::Tensor in = random_tensor(rng, n, c, h, w);
+    ref::Tensor want(n, c, oh, ow);
+    ref::resize_bilinear(whole(in), ac, whole(want));
+    const DeviceTensor din = upload(in, Layout::kBlocked16, 0);
+    const DeviceTensor dout = alloc(n, c, oh, ow, Layout::kBlocked16, 1);
+    enqueue_resize(device(), din, dout, ac);
+    std::ostringstream what;
+    what << "c=" << c << " " << w << "x" << h << " -> " << ow << "x" << oh << " align_corners=" << ac;
+    expect_close(download(dout, c).data, want.data, 1e-5f, 1e-5f, what.str());
+  }
+}
+
+TEST(PredictionHeads, MatchesReference) {
+  std::mt19937 rng(21);
+  for (int i = 0; i < 8; ++i) {
+    const bool normals = i % 2, softplus = (i / 2) % 2;
+    const std::optional<float> fn = i >= 4 ? std::optional<float>(100.f) : std::nullopt;
+    const int n = 2, h = 1 + int(rng() % 17), w = 1 + int(rng() % 19);
+    const int kc = head_channels(normals);
+    const ref::Tensor raw = random_tensor(rng, n, kc, h, w);
+    const std::vector<Intrinsics> k = {{80, 90, 30, 20}, {200, 180, 10, 40}};
+    ref::Tensor want(n, kc, h, w);
+    ref::heads(whole(raw), normals, fn, softplus, k, whole(want));
+    std::vector<float> scale = {1.f, 1.f};
+    if (fn)
+      for (int s = 0; s < n; ++s) scale[s] = float(*fn / k[s].mean_focal());
+    cl::Buffer dscale(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, size_t(8), scale.data());
+    const DeviceTensor draw = upload(raw, Layout::kBlocked16, 1);
+    const DeviceTensor dout = alloc(n, kc, h, w, Layout::kPlain, 0, 1, kc + 2);
+    enqueue_heads(device(), draw, dscale, softplus, normals, dout);
+    std::ostringstream what;
+    what << "normals=" << normals << " softplus=" << softplus << " fn=" << fn.has_value() << " " << w << "x" << h;
+    expect_close(download(dout, kc).data, want.data, 1e-6f, 1e-5f, what.str());
+  }
+}
+
+TEST(InputConvert, MatchesReferenceAndZeroesPadding) {
+  std::mt19937 rng(8);
+  Architecture arch;
+  for (int i = 0; i < 5; ++i) {
+    const int n = 1 + int(rng() % 3), vw = 1 + int(rng() % 40), vh = 1 + int(rng() % 30);
+    const int w = vw + int(rng() % 9), h = vh + int(rng() % 9);
+    std::vector<uint8_t> rgb(size_t(n) * vw * vh * 3);
+    for (auto& b : rgb) b = uint8_t(rng());
+    ref::Tensor want(n, 3, h, w);
+    ref::input_convert(rgb.data(), vw, vh, arch, whole(want));
+    cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rgb.size(), rgb.data());
+    const DeviceTensor dout = alloc(n, 3, h, w, Layout::kPlain, 3);
+    enqueue_input_convert(device(), drgb, vw, vh, arch, dout);
+    expect_close(download(dout, 3).data, want.data, 1e-5f, 1e-5f,
+                 "valid " + std::to_string(vw) + "x" + std::to_string(vh) + " in " +
+                     std::to_string(w) + "x" + std::to_string(h));
+  }
+}
+
+TEST(SampleOutput, MatchesReference) {
+  std::mt19937 rng(13);
+  for (int i = 0; i < 8; ++i) {
+    const int n = 2, c = 5, h = 2 + int(rng() % 30), w = 2 + int(rng() % 30);
+    const int ow = 1 + int(rng() % 70), oh = 1 + int(rng() % 50);
+    const float sx = 0.1f + float(rng() % 100) / 50.f, sy = 0.1f + float(rng() % 100) / 50.f;
+    const bool normalize = i % 2;
+    const int c0 = normalize ? 2 : 0, channels = normalize ? 3 : 2;
+    const ref::Tensor src = random_tensor(rng, n, c, h, w);
+    std::vector<float> want(size_t(channels) * ow * oh);
+    ref::sample_output(whole(src), 1, c0, channels, sx, sy, normalize, ow, oh, want.data());
+    const DeviceTensor dsrc = upload(src, Layout::kPlain, 1);
+    cl::Buffer dst(device().context(), CL_MEM_WRITE_ONLY, want.size() * 4);
+    enqueue_sample_output(device(), dsrc, 1, c0, channels, sx, sy, normalize, dst, ow, oh);
+    std::vector<float> got(want.size());
+    device().queue().enqueueReadBuffer(dst, CL_TRUE, 0, got.size() * 4, got.data());
+    std::ostringstream what;
+    what << w << "x" << h << " -> " << ow << "x" << oh << " scale " << sx << "," << sy
+         << " normalize=" << normalize;
+    expect_close(got, want, 1e-5f, 1e-4f, what.str());
+  }
+}
+
+TEST(ClearHalo, ZeroesOnlyTheRing) {
+  for (Layout layout : {Layout::kPlain, Layout::kBlocked16}) {
+    const DeviceTensor t = alloc(2, 20, 5, 7, layout, 2, 0, 0, 3.f);
+    std::vector<float> host(t.floats(), 3.f);
+    device().queue().enqueueWriteBuffer(t.buffer, CL_TRUE, 0, host.size() * 4, host.data());
+    enqueue_clear_halo(device(), t);
+    device().queue().enqueueReadBuffer(t.buffer, CL_TRUE, 0, host.size() * 4, host.data());
+    const size_t lanes = layout == Layout::kBlocked16 ? 16 : 1, pw = 11, ph = 9;
+    for (size_t p = 0; p < size_t(t.n) * t.total; ++p)
+      for (size_t y = 0; y < ph; ++y)
+        for (size_t x = 0; x < pw; ++x) {
+          const bool ring = y < 2 || y >= 7 || x < 2 || x >= 9;
+          for (size_t l = 0; l < lanes; ++l)
+            ASSERT_EQ(host[((p * ph + y) * pw + x) * lanes + l], ring ? 0.f : 3.f)
+                << "plane " << p << " y " << y << " x " << x;
+        }
+  }
+}
+
+}  // namespace
+}  // namespace camdepth::test

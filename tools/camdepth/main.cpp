@@ -1,0 +1,224 @@
+// camdepth: the offline command. Lists devices, runs a model on an image, makes and
+// inspects model files. Exit codes: 0 ok, 1 runtime failure (device, I/O), 2 usage or
+// invalid input, 3 invalid model file.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/device.h"
+#include "engine/engine.h"
+#include "engine/error.h"
+#include "engine/graph.h"
+#include "engine/model.h"
+#include "tools/camdepth/image_io.h"
+
+namespace camdepth::cli {
+namespace {
+
+const char* kUsage = R"(usage:
+  camdepth devices
+  camdepth predict IMAGE (--f F | --fx FX --fy FY) --cx CX --cy CY --out DIR
+                   [--model M] [--device D] [--format exr|png] [--longest-side N]
+                   [--size WxH] [--cache-dir DIR]
+  camdepth model init --arch ARCH.json --seed N --out M.safetensors [--f16]
+  camdepth model info M.safetensors [--size WxH]
+)";
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// --key value options after the positional arguments.
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  std::vector<std::string> flags;
+
+  Args(int argc, char** argv, int first, const std::vector<std::string>& flag_names) {
+    for (int i = first; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a.rfind("--", 0) != 0) {
+        positional.push_back(a);
+        continue;
+      }
+      const std::string key = a.substr(2);
+      if (std::find(flag_names.begin(), flag_names.end(), key) != flag_names.end()) {
+        flags.push_back(key);
+        continue;
+      }
+      if (i + 1 >= argc) throw UsageError("--" + key + " needs a value");
+      options[key] = argv[++i];
+    }
+  }
+  bool has(const std::string& k) const { return options.count(k) > 0; }
+  bool flag(const std::string& k) const {
+    return std::find(flags.begin(), flags.end(), k) != flags.end();
+  }
+  std::string get(const std::string& k, const std::string& fallback = "") const {
+    const auto it = options.find(k);
+    return it == options.end() ? fallback : it->second;
+  }
+  std::string need(const std::string& k) const {
+    if (!has(k)) throw UsageError("--" + k + " is required");
+    return options.at(k);
+  }
+  double number(const std::string& k) const {
+    const std::string v = need(k);
+    char* end = nullptr;
+    const double d = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end != '\0') throw UsageError("--" + k + " is not a number: " + v);
+    return d;
+  }
+  void only(const std::vector<std::string>& allowed) const {
+    for (const auto& [k, v] : options)
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+        throw UsageError("unknown option --" + k);
+  }
+};
+
+std::pair<int, int> parse_size(const std::string& s) {
+  int w = 0, h = 0;
+  char x = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w <= 0 || h <= 0)
+    throw UsageError("size must be WxH, got " + s);
+  return {w, h};
+}
+
+std::string default_model() {
+  if (const char* m = std::getenv("CAMDEPTH_MODEL"); m && *m) return m;
+  return CAMDEPTH_DEFAULT_MODEL;
+}
+
+int devices() {
+  const auto list = list_devices();
+  for (const DeviceInfo& d : list)
+    std::cout << d.index << ": " << d.name << " [" << d.type_name << "] " << d.platform
+              << ", driver " << d.driver_version << ", " << d.compute_units << " compute units, "
+              << d.global_memory / (1 << 20) << " MiB\n";
+  return 0;
+}
+
+int predict(const Args& a) {
+  a.only({"f", "fx", "fy", "cx", "cy", "out", "model", "device", "format", "longest-side", "size",
+          "cache-dir"});
+  if (a.positional.size() != 1) throw UsageError("predict takes exactly one IMAGE");
+  Intrinsics k;
+  if (a.has("f")) {
+    if (a.has("fx") || a.has("fy")) throw UsageError("give --f or --fx/--fy, not both");
+    k.fx = k.fy = a.number("f");
+  } else {
+    if (!a.has("fx") || !a.has("fy")) throw UsageError("--f (or --fx and --fy) is required");
+    k.fx = a.number("fx");
+    k.fy = a.number("fy");
+  }
+  k.cx = a.number("cx");
+  k.cy = a.number("cy");
+  const std::string out = a.need("out");
+  const std::string format = a.get("format", "exr");
+  if (format != "exr" && format != "png") throw UsageError("--format is exr or png");
+
+  EngineOptions opt;
+  opt.device = a.get("device");
+  opt.cache_dir = a.get("cache-dir");
+  if (a.has("longest-side")) opt.resolution.longest_side = static_cast<int>(a.number("longest-side"));
+  if (a.has("size")) std::tie(opt.resolution.fixed_width, opt.resolution.fixed_height) = parse_size(a.get("size"));
+  const cv::Mat image = read_rgb(a.positional[0]);
+  const auto engine = Engine::create(a.get("model", default_model()), opt);
+  const Prediction p = engine->predict(image, k);
+  write_prediction(p, out, format == "exr" ? MapFormat::kExr : MapFormat::kPng);
+  const Geometry& g = p.geometry;
+  std::cout << "model " << engine->info().model_id << " on " << engine->info().device_name
+            << "\nimage " << g.image_width << "x" << g.image_height << " -> network "
+            << g.valid_width << "x" << g.valid_height << " (padded " << g.padded_width << "x"
+            << g.padded_height << "), fx=" << g.network_intrinsics.fx
+            << " fy=" << g.network_intrinsics.fy << " cx=" << g.network_intrinsics.cx
+            << " cy=" << g.network_intrinsics.cy << "\nwrote inverse_depth, confidence, normals ("
+            << format << ") and preview.png to " << out << "\n";
+  return 0;
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail(ErrorKind::kIo, path + ": cannot open");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    fail(ErrorKind::kInvalidModel, path + ": not valid JSON: " + e.what());
+  }
+}
+
+int model_init(const Args& a) {
+  a.only({"arch", "seed", "out"});
+  const Architecture arch = Architecture::from_json(read_json_file(a.need("arch")));
+  const double seed = a.number("seed");
+  if (seed < 0) throw UsageError("--seed must be >= 0");
+  Model m = Model::random(arch, static_cast<uint64_t>(seed));
+  m.save(a.need("out"), a.flag("f16"));
+  std::cout << "wrote " << a.need("out") << ": " << arch.name << ", " << m.parameter_count()
+            << " parameters\n";
+  return 0;
+}
+
+int model_info(const Args& a) {
+  a.only({"size"});
+  if (a.positional.size() != 1) throw UsageError("model info takes one model file");
+  const Model m = Model::load(a.positional[0]);
+  int w = 256, h = 192;
+  if (a.has("size")) std::tie(w, h) = parse_size(a.get("size"));
+  const int mult = m.arch.size_multiple;
+  const int pw = (w + mult - 1) / mult * mult, ph = (h + mult - 1) / mult * mult;
+  const Graph g = build_graph(m.arch, 1, ph, pw);
+  std::cout << "model:        " << m.id << " (version " << m.version << ")\n"
+            << "parameters:   " << m.parameter_count() << "\n"
+            << "FLOPs:        " << g.flops() / 1e9 << " G at " << pw << "x" << ph << "\n"
+            << "architecture: " << m.arch.to_json().dump(2) << "\n";
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  if (argc < 2) throw UsageError("no command");
+  const std::string cmd = argv[1];
+  if (cmd == "devices") return devices();
+  if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
+  if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "init")
+    return model_init(Args(argc, argv, 3, {"f16"}));
+  if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "info")
+    return model_info(Args(argc, argv, 3, {}));
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    std::cout << kUsage;
+    return 0;
+  }
+  throw UsageError("unknown command '" + cmd + "'");
+}
+
+}  // namespace
+}  // namespace camdepth::cli
+
+int main(int argc, char** argv) {
+  // OpenCV reads and writes EXR only when asked to, before its first image call.
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  try {
+    return camdepth::cli::run(argc, argv);
+  } catch (const camdepth::cli::UsageError& e) {
+    std::cerr << "camdepth: " << e.what() << "\n" << camdepth::cli::kUsage;
+    return 2;
+  } catch (const camdepth::Error& e) {
+    std::cerr << "camdepth: " << e.what() << "\n";
+    switch (e.kind()) {
+      case camdepth::ErrorKind::kInvalidArgument: return 2;
+      case camdepth::ErrorKind::kInvalidModel: return 3;
+      default: return 1;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "camdepth: " << e.what() << "\n";
+    return 1;
+  }
+}
