@@ -17,7 +17,8 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
                               int out_h, int out_w, int out_halo, int out_cb0,
                               __global const float* res, int res_cbt, int res_halo, int res_cb0,
                               int has_res, int k, int stride, int pad, int act, float slope,
-                              int groups, const int COB) {
+                              int groups, const int COB, const int FIXED_STRIDE) {
+  if (FIXED_STRIDE > 0) stride = FIXED_STRIDE;
   const int ox0 = get_global_id(0) * PIX;
   const int oy = get_global_id(1);
   const int n = get_global_id(2) / groups;
@@ -87,8 +88,15 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
       out_halo, out_cb0, res, res_cbt, res_halo, res_cb0, has_res, k, stride, pad, act, slope, \
       groups
 
-__kernel void conv2d_blocked_co32(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 2); }
-__kernel void conv2d_blocked_co16(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 1); }
+// Stride 1 is compiled separately so that input offsets fold into the loads' immediates.
+__kernel void conv2d_blocked_co32(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 2, 0); }
+__kernel void conv2d_blocked_co16(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 1, 0); }
+__kernel void conv2d_blocked_s1_co32(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 1);
+}
+__kernel void conv2d_blocked_s1_co16(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 1);
+}
 
 // The same for a plain NCHW input with few channels (the RGB stem): weights are packed as
 // [group][cin][k*k][COB*16 co] and the channel loop is a runtime loop.

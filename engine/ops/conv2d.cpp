@@ -71,8 +71,10 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
 void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
                   const DeviceTensor* residual, Activation act, float slope) {
   if (in.halo < c.pad) fail(ErrorKind::kDevice, "conv input halo smaller than its padding");
-  const std::string name = std::string(c.plain_input ? "conv2d_plain_co" : "conv2d_blocked_co") +
-                           (c.out_per_item == 2 ? "32" : "16");
+  const char* family = c.plain_input  ? "conv2d_plain_co"
+                       : c.stride == 1 ? "conv2d_blocked_s1_co"
+                                       : "conv2d_blocked_co";
+  const std::string name = std::string(family) + (c.out_per_item == 2 ? "32" : "16");
   cl::Kernel& k = d.kernel(name);
   int a = 0;
   k.setArg(a++, in.buffer);

@@ -1,0 +1,59 @@
+// Single layers on the device: time and GFLOP/s of the convolution shapes the networks use.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "bench/bench_device.h"
+#include "engine/ops/ops.h"
+
+namespace camdepth::bench {
+namespace {
+
+DeviceTensor make(int n, int c, int h, int w, int halo) {
+  DeviceTensor t;
+  t.n = n;
+  t.h = h;
+  t.w = w;
+  t.halo = halo;
+  t.total = t.span = (c + 15) / 16;
+  std::vector<float> host(t.floats(), 0.5f);
+  t.buffer = cl::Buffer(device().context(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR,
+                        host.size() * 4, host.data());
+  return t;
+}
+
+void BM_Conv(benchmark::State& state) {
+  const int cin = int(state.range(0)), cout = int(state.range(1)), k = int(state.range(2));
+  const int w = int(state.range(3)), h = int(state.range(4));
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  ConvWeights cw;
+  cw.weight.resize(size_t(cout) * cin * k * k);
+  for (float& v : cw.weight) v = u(rng);
+  cw.bias.assign(cout, 0.f);
+  std::vector<int> map;
+  for (int i = 0; i < (cin + 15) / 16 * 16; ++i) map.push_back(i < cin ? i : -1);
+  const PackedConv p = pack_conv(device(), cw, cin, cout, k, 1, false, map);
+  const DeviceTensor in = make(1, cin, h, w, k / 2), out = make(1, cout, h, w, 1);
+  enqueue_conv(device(), p, in, out, nullptr, Activation::kRelu, 0);  // compile for this shape
+  device().queue().finish();
+  for (auto _ : state) {
+    for (int i = 0; i < 10; ++i) enqueue_conv(device(), p, in, out, nullptr, Activation::kRelu, 0);
+    device().queue().finish();
+  }
+  const double flops = 2.0 * cin * cout * k * k * w * h * 10;
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Conv)
+    ->ArgNames({"cin", "cout", "k", "w", "h"})
+    ->Args({32, 32, 3, 160, 120})
+    ->Args({64, 64, 3, 80, 60})
+    ->Args({128, 128, 3, 40, 30})
+    ->Args({256, 256, 3, 40, 30})
+    ->Args({64, 256, 1, 80, 60})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace camdepth::bench
