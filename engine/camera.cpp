@@ -71,4 +71,9 @@ Geometry plan_geometry(int width, int height, const Intrinsics& k, const Working
   return g;
 }
 
+SampleScale output_sample_scale(const Geometry& g, int level_w, int level_h) {
+  return {double(g.valid_width) / g.image_width * level_w / g.padded_width,
+          double(g.valid_height) / g.image_height * level_h / g.padded_height};
+}
+
 }  // namespace camdepth

@@ -38,6 +38,13 @@ struct Geometry {
   Intrinsics network_intrinsics;            // scaled to the valid region (padding moves nothing)
 };
 
+// Output pixel u of the image samples a prediction of level_w x level_h (covering the padded
+// network input) at (u + 0.5) * scale_x - 0.5: undoing the resize and cropping the padding.
+struct SampleScale {
+  double x = 1, y = 1;
+};
+SampleScale output_sample_scale(const Geometry& g, int level_w, int level_h);
+
 Geometry plan_geometry(int width, int height, const Intrinsics& k, const WorkingResolution& res,
                        int size_multiple);
 

@@ -146,12 +146,11 @@ void Engine::run_group(const std::vector<const cv::Mat*>& images,
       out[i]->inverse_depth.create(h, w, CV_32F);
       out[i]->confidence.create(h, w, CV_32F);
       out[i]->normals.create(h, w, CV_32FC3);
-      // Image pixel u -> network input (u + 0.5) * vw / w -> level (.) * level_w / padded_w.
       auto sample = [&](const DeviceTensor& src, int c0, int channels, bool normalize) {
-        const float sx = float(double(vw) / w * src.w / g.padded_width);
-        const float sy = float(double(vh) / h * src.h / g.padded_height);
+        const SampleScale s = output_sample_scale(g, src.w, src.h);
         cl::Buffer dst(ctx, CL_MEM_WRITE_ONLY, size_t(channels) * w * h * sizeof(float));
-        enqueue_sample_output(*device_, src, i, c0, channels, sx, sy, normalize, dst, w, h);
+        enqueue_sample_output(*device_, src, i, c0, channels, float(s.x), float(s.y), normalize,
+                              dst, w, h);
         results.push_back(dst);
       };
       sample(depth, 0, 2, false);

@@ -42,12 +42,12 @@ PackedWeights pack_weights(Device& d, const Graph& g,
   return packed;
 }
 
-Executor::Executor(Device& d, const Graph& g, const PackedWeights& weights)
+Executor::Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers)
     : device_(d), graph_(g), weights_(weights) {
-  plan();
+  plan(share_buffers);
 }
 
-void Executor::plan() {
+void Executor::plan(bool share_buffers) {
   const auto& tensors = graph_.tensors;
   const size_t count = tensors.size();
   halo_.assign(count, 0);
@@ -78,6 +78,10 @@ void Executor::plan() {
   const int end = static_cast<int>(graph_.nodes.size());
   last[graph_.depth_output] = end;
   last[graph_.normals_output] = end;
+  if (!share_buffers) std::fill(last.begin(), last.end(), end);
+  clear_before_.assign(graph_.nodes.size(), {});
+  for (size_t t = 0; t < count; ++t)
+    if (first[t] >= 0 && halo_[t] > 0) clear_before_[first[t]].push_back(static_cast<int>(t));
 
   // Greedy best-fit reuse of buffers.
   struct Slot {
@@ -153,10 +157,9 @@ void Executor::enqueue(const cl::Buffer& rgb, int valid_w, int valid_h,
   // Blocking writes: the host vectors die with this call, and they are tiny.
   q.enqueueWriteBuffer(intrinsics_, CL_TRUE, 0, ks.size() * sizeof(cl_float4), ks.data());
   q.enqueueWriteBuffer(depth_scale_, CL_TRUE, 0, scale.size() * sizeof(float), scale.data());
-  for (size_t t = 0; t < graph_.tensors.size(); ++t)
-    enqueue_clear_halo(device_, whole(static_cast<int>(t)));
-
-  for (const Node& nd : graph_.nodes) {
+  for (size_t i = 0; i < graph_.nodes.size(); ++i) {
+    const Node& nd = graph_.nodes[i];
+    for (int t : clear_before_[i]) enqueue_clear_halo(device_, whole(t));
     const DeviceTensor out = view(nd.output);
     switch (nd.kind) {
       case OpKind::kInputConvert:

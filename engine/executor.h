@@ -24,7 +24,9 @@ std::vector<int> physical_channels(const Graph& g, View v);
 
 class Executor {
  public:
-  Executor(Device& d, const Graph& g, const PackedWeights& weights);
+  // share_buffers = false gives every tensor its own buffer, so that tests can inspect each
+  // intermediate result after a run.
+  Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers = true);
   // Enqueues the network for rgb (n images of valid_w x valid_h, interleaved, already on the
   // device) and per-sample network intrinsics. Does not wait.
   void enqueue(const cl::Buffer& rgb, int valid_w, int valid_h, const std::vector<Intrinsics>& k);
@@ -35,7 +37,7 @@ class Executor {
  private:
   DeviceTensor whole(int id) const;
   DeviceTensor view(View v) const;
-  void plan();
+  void plan(bool share_buffers);
 
   Device& device_;
   Graph graph_;
@@ -44,6 +46,9 @@ class Executor {
   std::vector<std::vector<int>> segment_offset_;  // physical offset of each segment
   std::vector<int> total_;                        // physical blocks (blocked) or channels
   std::vector<cl::Buffer> buffer_of_;             // per tensor (shared cl_mem objects)
+  // Tensors whose halo is cleared just before node i runs: their first producer. Earlier
+  // would be wrong, since the buffer may still hold a previous tensor's data.
+  std::vector<std::vector<int>> clear_before_;
   cl::Buffer intrinsics_, depth_scale_;
   size_t device_bytes_ = 0;
 };

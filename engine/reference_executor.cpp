@@ -19,7 +19,8 @@ ref::Slice write_view(std::vector<ref::Tensor>& t, const Graph& g, View v) {
 
 ReferenceOutputs run_reference(const Graph& g, const std::map<std::string, ConvWeights>& weights,
                                const std::vector<uint8_t>& rgb, int valid_w, int valid_h,
-                               const std::vector<Intrinsics>& k) {
+                               const std::vector<Intrinsics>& k,
+                               std::vector<ref::Tensor>* all_tensors) {
   std::vector<ref::Tensor> t;
   for (const TensorDef& d : g.tensors) t.emplace_back(d.n, d.c, d.h, d.w);
   const Architecture& a = g.arch;
@@ -59,7 +60,9 @@ ReferenceOutputs run_reference(const Graph& g, const std::map<std::string, ConvW
         break;
     }
   }
-  return {t[g.depth_output], t[g.normals_output]};
+  ReferenceOutputs out{t[g.depth_output], t[g.normals_output]};
+  if (all_tensors) *all_tensors = std::move(t);
+  return out;
 }
 
 }  // namespace camdepth

@@ -18,6 +18,7 @@ struct ReferenceOutputs {
 // rgb: n images of valid_w x valid_h x 3 bytes; k: the network intrinsics of each image.
 ReferenceOutputs run_reference(const Graph& g, const std::map<std::string, ConvWeights>& weights,
                                const std::vector<uint8_t>& rgb, int valid_w, int valid_h,
-                               const std::vector<Intrinsics>& k);
+                               const std::vector<Intrinsics>& k,
+                               std::vector<ref::Tensor>* all_tensors = nullptr);
 
 }  // namespace camdepth

@@ -1,0 +1,47 @@
+# Runs the camdepth command as a user would: a model, devices, a prediction on the sample image
+# in both formats, and bad input that must fail with a message and a non-zero exit code.
+file(REMOVE_RECURSE ${WORK_DIR})
+file(MAKE_DIRECTORY ${WORK_DIR})
+
+function(run expect_rc)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL expect_rc)
+    message(FATAL_ERROR "`${ARGN}` exited ${rc}, expected ${expect_rc}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}${err}" PARENT_SCOPE)
+endfunction()
+
+set(model ${WORK_DIR}/small.safetensors)
+run(0 ${CAMDEPTH} model init --arch ${SOURCE_DIR}/models/arch/small.json --seed 3 --out ${model})
+run(0 ${CAMDEPTH} model info ${model} --size 640x480)
+if(NOT last_output MATCHES "FLOPs")
+  message(FATAL_ERROR "model info printed no FLOPs:\n${last_output}")
+endif()
+run(0 ${CAMDEPTH} devices)
+
+set(image ${SOURCE_DIR}/tools/data/sample.png)
+foreach(format exr png)
+  run(0 ${CAMDEPTH} predict ${image} --f 500 --cx 320 --cy 240 --model ${model}
+      --format ${format} --out ${WORK_DIR}/${format})
+  foreach(map inverse_depth confidence normals)
+    if(NOT EXISTS ${WORK_DIR}/${format}/${map}.${format})
+      message(FATAL_ERROR "predict did not write ${map}.${format}")
+    endif()
+  endforeach()
+  if(NOT EXISTS ${WORK_DIR}/${format}/preview.png)
+    message(FATAL_ERROR "predict did not write preview.png")
+  endif()
+endforeach()
+
+# Bad input: usage errors and invalid values exit 2, a broken model exits 3.
+run(2 ${CAMDEPTH} predict ${image} --cx 320 --cy 240 --model ${model} --out ${WORK_DIR}/x)
+run(2 ${CAMDEPTH} predict ${image} --f -4 --cx 320 --cy 240 --model ${model} --out ${WORK_DIR}/x)
+run(2 ${CAMDEPTH} predict ${image} --f abc --cx 320 --cy 240 --model ${model} --out ${WORK_DIR}/x)
+run(2 ${CAMDEPTH} predict ${image} --f nan --cx 320 --cy 240 --model ${model} --out ${WORK_DIR}/x)
+file(WRITE ${WORK_DIR}/not-an-image.png "hello")
+run(2 ${CAMDEPTH} predict ${WORK_DIR}/not-an-image.png --f 5 --cx 1 --cy 1 --model ${model} --out ${WORK_DIR}/x)
+run(1 ${CAMDEPTH} predict ${WORK_DIR}/missing.png --f 5 --cx 1 --cy 1 --model ${model} --out ${WORK_DIR}/x)
+file(WRITE ${WORK_DIR}/broken.safetensors "12345678garbage")
+run(3 ${CAMDEPTH} predict ${image} --f 500 --cx 320 --cy 240 --model ${WORK_DIR}/broken.safetensors --out ${WORK_DIR}/x)
+run(1 ${CAMDEPTH} predict ${image} --f 500 --cx 320 --cy 240 --device no-such-device-xyz --model ${model} --out ${WORK_DIR}/x)
+run(2 ${CAMDEPTH} frobnicate)

@@ -89,6 +89,19 @@ ref::Tensor download(const DeviceTensor& d, int channels) {
   return t;
 }
 
+ref::Tensor download(const DeviceTensor& d, const std::vector<int>& map, int channels) {
+  const int phys = static_cast<int>(map.size());
+  const ref::Tensor raw = download(d, phys);
+  ref::Tensor t(d.n, channels, d.h, d.w);
+  for (int n = 0; n < d.n; ++n)
+    for (int p = 0; p < phys; ++p) {
+      if (map[p] < 0) continue;
+      for (int y = 0; y < d.h; ++y)
+        for (int x = 0; x < d.w; ++x) t.at(n, map[p], y, x) = raw.at(n, p, y, x);
+    }
+  return t;
+}
+
 std::vector<int> identity_channels(int c, Layout layout) {
   std::vector<int> m;
   for (int i = 0; i < c; ++i) m.push_back(i);

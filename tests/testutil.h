@@ -25,6 +25,8 @@ DeviceTensor upload(const ref::Tensor& t, Layout layout, int halo, int offset = 
 DeviceTensor alloc(int n, int c, int h, int w, Layout layout, int halo, int offset = 0,
                    int total = 0, float fill = std::nanf(""));
 ref::Tensor download(const DeviceTensor& d, int channels);
+// The same for a tensor whose physical channel i holds logical channel map[i] (or padding).
+ref::Tensor download(const DeviceTensor& d, const std::vector<int>& map, int channels);
 
 // Identity channel map for a single-segment view of c channels (padded to 16 when blocked).
 std::vector<int> identity_channels(int c, Layout layout);

@@ -1,0 +1,100 @@
+// Architecture JSON: the shipped descriptions parse and give the expected networks; bad
+// descriptions are rejected with a message naming the key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "engine/error.h"
+#include "engine/graph.h"
+
+namespace camdepth {
+namespace {
+
+nlohmann::json load(const std::string& name) {
+  std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/" + name + ".json");
+  return nlohmann::json::parse(in);
+}
+
+int64_t params(const Architecture& a, const std::string& prefix) {
+  int64_t total = 0;
+  for (const ParamSpec& s : parameter_specs(a)) {
+    if (s.name.rfind(prefix, 0) != 0 || s.name.find("running_") != std::string::npos) continue;
+    int64_t c = 1;
+    for (int d : s.shape) c *= d;
+    total += c;
+  }
+  return total;
+}
+
+TEST(Architecture, ResNetEncodersHaveTorchvisionSizes) {
+  // torchvision's resnet18/34/50 without the classifier (fc: 513000 / 2049000 parameters).
+  EXPECT_EQ(params(Architecture::from_json(load("resnet18")), "encoder."), 11689512 - 513000);
+  EXPECT_EQ(params(Architecture::from_json(load("resnet34")), "encoder."), 21797672 - 513000);
+  EXPECT_EQ(params(Architecture::from_json(load("resnet50")), "encoder."), 25557032 - 2049000);
+}
+
+TEST(Architecture, RoundTripsThroughJson) {
+  for (const char* n : {"small", "resnet18", "resnet34", "resnet50"}) {
+    const Architecture a = Architecture::from_json(load(n));
+    EXPECT_EQ(Architecture::from_json(a.to_json()).to_json(), a.to_json()) << n;
+  }
+}
+
+TEST(Architecture, GraphHasFiveLevelsAndCamConvsOnEverySkip) {
+  const Architecture a = Architecture::from_json(load("small"));
+  EXPECT_EQ(a.levels(), 5);
+  const Graph g = build_graph(a, 1, 192, 256);
+  int maps = 0;
+  for (const Node& nd : g.nodes) maps += nd.kind == OpKind::kCamMaps;
+  EXPECT_EQ(maps, 5);
+  EXPECT_EQ(g.tensors[g.depth_output].w, 128);   // the finest prediction is at 1/2
+  EXPECT_EQ(g.tensors[g.normals_output].w, 32);  // normals only at the three coarsest levels
+  Architecture off = a;
+  off.camconv = false;
+  maps = 0;
+  for (const Node& nd : build_graph(off, 1, 192, 256).nodes) maps += nd.kind == OpKind::kCamMaps;
+  EXPECT_EQ(maps, 0);
+}
+
+TEST(Architecture, RejectsBadDescriptions) {
+  struct Case {
+    std::function<void(nlohmann::json&)> edit;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {[](auto& j) { j.erase("encoder"); }, "encoder"},
+      {[](auto& j) { j["encoder"]["block"] = "dense"; }, "dense"},
+      {[](auto& j) { j["encoder"]["stages"][0]["width"] = -3; }, "width"},
+      {[](auto& j) { j["encoder"]["stages"][1]["stride"] = 3; }, "stride"},
+      {[](auto& j) { j["decoder"]["skip_widths"] = {32, 32}; }, "skip_widths"},
+      {[](auto& j) { j["decoder"]["widths"] = "wide"; }, "widths"},
+      {[](auto& j) { j["decoder"]["activation"] = "gelu"; }, "gelu"},
+      {[](auto& j) { j["predictions"].erase(0); }, "predictions"},
+      {[](auto& j) { j["predictions"][0] = {"inverse_depth"}; }, "confidence"},
+      {[](auto& j) { j["predictions"][4] = {"inverse_depth", "confidence", "albedo"}; }, "albedo"},
+      {[](auto& j) { j["focal_normalization"] = -1; }, "focal_normalization"},
+      {[](auto& j) { j["size_multiple"] = 48; }, "size_multiple"},
+      {[](auto& j) { j["input"]["std"] = {1, 0, 1}; }, "std"},
+      {[](auto& j) { j["default_longest_side"] = "big"; }, "default_longest_side"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = load("small");
+    c.edit(j);
+    try {
+      Architecture::from_json(j);
+      ADD_FAILURE() << "accepted " << j.dump();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInvalidModel);
+      EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Architecture, GraphRejectsSizesOffTheMultiple) {
+  const Architecture a = Architecture::from_json(load("small"));
+  EXPECT_THROW(build_graph(a, 1, 100, 96), Error);
+  EXPECT_NO_THROW(build_graph(a, 1, 96, 128));
+}
+
+}  // namespace
+}  // namespace camdepth
