@@ -108,10 +108,14 @@ int count_levels(const EncoderSpec& e) {
 
 const char* activation_name(Activation a) {
   switch (a) {
-    case Activation::kNone: return "none";
-    case Activation::kRelu: return "relu";
-    case Activation::kLeakyRelu: return "leaky_relu";
-    case Activation::kElu: return "elu";
+    case Activation::kNone:
+      return "none";
+    case Activation::kRelu:
+      return "relu";
+    case Activation::kLeakyRelu:
+      return "leaky_relu";
+    case Activation::kElu:
+      return "elu";
   }
   return "?";
 }
@@ -221,8 +225,7 @@ json Architecture::to_json() const {
         {"activation", activation_name(decoder.activation)},
         {"leaky_slope", decoder.leaky_slope}}},
       {"predictions", preds},
-      {"focal_normalization",
-       focal_normalization ? json(*focal_normalization) : json(nullptr)},
+      {"focal_normalization", focal_normalization ? json(*focal_normalization) : json(nullptr)},
       {"inverse_depth_activation", inverse_depth_softplus ? "softplus" : "linear"},
   };
 }

@@ -2,11 +2,10 @@
 // The network as data: everything the graph builder needs to know about a CAM-Conv U-Net.
 // Parsed from the JSON stored in the model file's safetensors metadata.
 #include <array>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace camdepth {
 
@@ -41,10 +40,10 @@ struct LevelPrediction {
 
 struct DecoderSpec {
   // One entry per level, finest (1/2) first; the last level is the bottleneck.
-  std::vector<int> skip_widths;    // output of the (CAM-)conv on each skip connection
-  std::vector<int> widths;         // decoder feature width for levels 1..L-1 (finest first)
-  int skip_kernel = 3;             // kernel of the CAM-Conv / skip convolution
-  int convs_per_level = 1;         // 3x3 convolutions after each concatenation
+  std::vector<int> skip_widths;            // output of the (CAM-)conv on each skip connection
+  std::vector<int> widths;                 // decoder feature width for levels 1..L-1 (finest first)
+  int skip_kernel = 3;                     // kernel of the CAM-Conv / skip convolution
+  int convs_per_level = 1;                 // 3x3 convolutions after each concatenation
   bool upsample_prediction_upconv = true;  // false: bilinear upsampling of the coarser prediction
   Activation activation = Activation::kRelu;
   float leaky_slope = 0.1f;

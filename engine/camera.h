@@ -25,7 +25,7 @@ void validate_image_size(int width, int height, const Limits& limits);
 void validate_intrinsics(const Intrinsics& k, int width, int height, const Limits& limits);
 
 struct WorkingResolution {
-  int longest_side = 0;            // > 0: scale so that the longest side has this length
+  int longest_side = 0;                   // > 0: scale so that the longest side has this length
   int fixed_width = 0, fixed_height = 0;  // > 0: resize to exactly this size
 };
 

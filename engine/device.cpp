@@ -1,12 +1,12 @@
 #include "engine/device.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "engine/error.h"
 #include "engine/kernel_sources.h"
@@ -106,7 +106,8 @@ void write_file_atomically(const fs::path& p, const std::vector<unsigned char>& 
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return;
-    out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+    out.write(reinterpret_cast<const char*>(data.data()),
+              static_cast<std::streamsize>(data.size()));
     if (!out) return;
   }
   fs::rename(tmp, p, ec);
@@ -202,9 +203,8 @@ void Device::build_programs(const std::string& cache_dir) {
       try {
         program.build({device_}, options.c_str());
       } catch (const cl::Error&) {
-        fail(ErrorKind::kDevice, "kernel family '" + family + "' failed to build on " +
-                                     info_.name + ":\n" +
-                                     program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_));
+        fail(ErrorKind::kDevice, "kernel family '" + family + "' failed to build on " + info_.name +
+                                     ":\n" + program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_));
       }
       if (!cache_dir.empty()) {
         const auto binaries = program.getInfo<CL_PROGRAM_BINARIES>();
@@ -216,8 +216,7 @@ void Device::build_programs(const std::string& cache_dir) {
     for (auto& k : ks) kernels_[k.getInfo<CL_KERNEL_FUNCTION_NAME>()] = k;
     programs_.push_back(program);
   }
-  build_seconds_ =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 cl::Kernel& Device::kernel(const std::string& name) {
@@ -229,9 +228,9 @@ cl::Kernel& Device::kernel(const std::string& name) {
 void Device::launch(cl::Kernel& k, const cl::NDRange& global) {
   cl::NDRange local = cl::NullRange;
   if (params_.row_work_groups && global.dimensions() >= 1 && global[0] <= 1024)
-    local = global.dimensions() == 3 ? cl::NDRange(global[0], 1, 1)
-                                     : (global.dimensions() == 2 ? cl::NDRange(global[0], 1)
-                                                                 : cl::NDRange(global[0]));
+    local = global.dimensions() == 3
+                ? cl::NDRange(global[0], 1, 1)
+                : (global.dimensions() == 2 ? cl::NDRange(global[0], 1) : cl::NDRange(global[0]));
   queue_.enqueueNDRangeKernel(k, cl::NullRange, global, local);
 }
 

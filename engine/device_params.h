@@ -6,10 +6,10 @@
 namespace camdepth {
 
 struct DeviceParams {
-  std::string row;            // which row of the table matched
-  int conv_pixels = 8;        // -DPIX: output pixels per work-item in the direct convolution
+  std::string row;              // which row of the table matched
+  int conv_pixels = 8;          // -DPIX: output pixels per work-item in the direct convolution
   bool row_work_groups = true;  // one output row per work-group (else the driver chooses)
-  std::string extra_options;  // appended to the build options
+  std::string extra_options;    // appended to the build options
 
   std::string build_options() const;
 };

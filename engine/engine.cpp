@@ -25,8 +25,8 @@ std::unique_ptr<Engine> Engine::create(Model model, const EngineOptions& options
   const int m = e->model_.arch.size_multiple;
   const Graph nominal = build_graph(e->model_.arch, 1, m, m);
   try {
-    e->weights_ = std::make_unique<PackedWeights>(
-        pack_weights(*e->device_, nominal, e->model_.folded()));
+    e->weights_ =
+        std::make_unique<PackedWeights>(pack_weights(*e->device_, nominal, e->model_.folded()));
   } catch (const cl::Error& err) {
     fail(ErrorKind::kDevice, std::string("uploading weights: ") + err.what());
   }

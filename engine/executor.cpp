@@ -35,9 +35,9 @@ PackedWeights pack_weights(Device& d, const Graph& g,
     if (it == weights.end()) fail(ErrorKind::kInvalidModel, "no weights for " + nd.name);
     const std::vector<int> map = physical_channels(g, nd.input);
     const bool plain = g.tensors[nd.input.tensor].layout == Layout::kPlain;
-    packed[nd.name] = nd.kind == OpKind::kConv
-                          ? pack_conv(d, it->second, nd.cin, nd.cout, nd.kernel, nd.stride, plain, map)
-                          : pack_deconv(d, it->second, nd.cin, nd.cout, map);
+    packed[nd.name] = nd.kind == OpKind::kConv ? pack_conv(d, it->second, nd.cin, nd.cout,
+                                                           nd.kernel, nd.stride, plain, map)
+                                               : pack_deconv(d, it->second, nd.cin, nd.cout, map);
   }
   return packed;
 }
@@ -173,8 +173,7 @@ void Executor::enqueue(const cl::Buffer& rgb, int valid_w, int valid_h,
         break;
       }
       case OpKind::kDeconv:
-        enqueue_deconv(device_, weights_.at(nd.name), view(nd.input), out, nd.activation,
-                       nd.slope);
+        enqueue_deconv(device_, weights_.at(nd.name), view(nd.input), out, nd.activation, nd.slope);
         break;
       case OpKind::kMaxPool:
         enqueue_maxpool(device_, view(nd.input), out);

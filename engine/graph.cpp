@@ -116,8 +116,8 @@ int bottleneck_block(Builder& b, const std::string& p, int x, int width, int exp
   const int cout = width * expansion;
   int shortcut = x;
   if (stride != 1 || cin != cout)
-    shortcut = b.conv_new(p + ".downsample.0", p + ".downsample.1", x, cout, 1, stride,
-                          Activation::kNone);
+    shortcut =
+        b.conv_new(p + ".downsample.0", p + ".downsample.1", x, cout, 1, stride, Activation::kNone);
   const int y1 = b.conv_new(p + ".conv1", p + ".bn1", x, width, 1, 1, Activation::kRelu);
   const int y2 = b.conv_new(p + ".conv2", p + ".bn2", y1, width, 3, stride, Activation::kRelu);
   return b.conv_new(p + ".conv3", p + ".bn3", y2, cout, 1, 1, Activation::kRelu, shortcut);
@@ -202,8 +202,8 @@ Graph build_graph(const Architecture& arch, int n, int h, int w) {
     if (level < levels) {
       const TensorDef s = b.def(skips[level - 1]);
       const int kp = head_channels(arch.predictions[level].normals);
-      const int cat = b.tensor(p + ".concat", {d.widths[level - 1], d.skip_widths[level - 1], kp},
-                               s.h, s.w);
+      const int cat =
+          b.tensor(p + ".concat", {d.widths[level - 1], d.skip_widths[level - 1], kp}, s.h, s.w);
       b.deconv(p + ".upconv", feature, {cat, 0}, d.widths[level - 1], d.activation);
       skip_conv(b, level, skips[level - 1], {cat, 1});
       if (d.upsample_prediction_upconv) {
@@ -220,8 +220,8 @@ Graph build_graph(const Architecture& arch, int n, int h, int w) {
     pred = b.conv_new(p + ".head", "", feature, head_channels(normals), 3, 1, Activation::kNone);
     const TensorDef pd = b.def(pred);
     if (level == 1 || level == finest_normals) {
-      const int out = b.tensor(p + ".prediction", {head_channels(normals)}, pd.h, pd.w,
-                               Layout::kPlain);
+      const int out =
+          b.tensor(p + ".prediction", {head_channels(normals)}, pd.h, pd.w, Layout::kPlain);
       Node nd;
       nd.kind = OpKind::kHeads;
       nd.name = p + ".heads";

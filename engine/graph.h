@@ -50,9 +50,10 @@ struct Graph {
   int n = 1, h = 0, w = 0;  // network input: batch and padded size
   std::vector<TensorDef> tensors;
   std::vector<Node> nodes;
-  int image = -1;          // plain NCHW, 3 channels
-  int depth_output = -1;   // plain heads output of the finest level: [inverse depth, confidence, ...]
-  int normals_output = -1; // plain heads output of the finest level with normals; normals at 2..4
+  int image = -1;  // plain NCHW, 3 channels
+  int depth_output =
+      -1;  // plain heads output of the finest level: [inverse depth, confidence, ...]
+  int normals_output = -1;  // plain heads output of the finest level with normals; normals at 2..4
 
   // Which nodes read each tensor, in order; used for buffer lifetimes and halos.
   std::vector<std::vector<int>> consumers() const;

@@ -18,7 +18,8 @@ std::string shape_text(const std::vector<int>& s) {
 
 bool is_bn_param(const std::string& name) {
   for (const char* s : {".running_mean", ".running_var"})
-    if (name.size() > std::strlen(s) && name.compare(name.size() - std::strlen(s), std::string::npos, s) == 0)
+    if (name.size() > std::strlen(s) &&
+        name.compare(name.size() - std::strlen(s), std::string::npos, s) == 0)
       return true;
   return false;
 }
@@ -83,7 +84,8 @@ Model Model::random(const Architecture& arch, uint64_t seed) {
       // He-uniform over the fan-in keeps activations at a stable scale through deep stacks.
       const bool transposed = ends("upconv.weight");
       // A 4x4 stride-2 transposed conv reaches each output through 2x2 taps per input channel.
-      const int fan_in = transposed ? spec.shape[0] * 4 : spec.shape[1] * spec.shape[2] * spec.shape[3];
+      const int fan_in =
+          transposed ? spec.shape[0] * 4 : spec.shape[1] * spec.shape[2] * spec.shape[3];
       const float bound = std::sqrt(6.f / float(fan_in));
       for (float& v : t.values) v = bound * u(rng);
     } else if (ends(".running_var")) {

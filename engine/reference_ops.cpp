@@ -8,17 +8,20 @@ namespace camdepth::ref {
 
 float activate(float v, Activation a, float slope) {
   switch (a) {
-    case Activation::kNone: return v;
-    case Activation::kRelu: return v > 0 ? v : 0;
-    case Activation::kLeakyRelu: return v > 0 ? v : slope * v;
-    case Activation::kElu: return v > 0 ? v : std::expm1(v);
+    case Activation::kNone:
+      return v;
+    case Activation::kRelu:
+      return v > 0 ? v : 0;
+    case Activation::kLeakyRelu:
+      return v > 0 ? v : slope * v;
+    case Activation::kElu:
+      return v > 0 ? v : std::expm1(v);
   }
   return v;
 }
 
-void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel,
-            int stride, int pad, Activation act, float slope, const ConstSlice* residual,
-            Slice out) {
+void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel, int stride,
+            int pad, Activation act, float slope, const ConstSlice* residual, Slice out) {
   const Tensor& src = *in.t;
   for (int n = 0; n < src.n; ++n)
     for (int co = 0; co < cout; ++co)
@@ -153,8 +156,8 @@ void camconv_maps(const std::vector<Intrinsics>& k, int full_w, int full_h, Slic
     }
 }
 
-void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalization,
-           bool softplus, const std::vector<Intrinsics>& k, Slice out) {
+void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalization, bool softplus,
+           const std::vector<Intrinsics>& k, Slice out) {
   const Tensor& src = *raw.t;
   for (int n = 0; n < src.n; ++n) {
     const float scale = focal_normalization ? float(*focal_normalization / k[n].mean_focal()) : 1.f;

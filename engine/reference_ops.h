@@ -15,7 +15,8 @@ struct Tensor {  // NCHW float
   int n = 0, c = 0, h = 0, w = 0;
   std::vector<float> data;
   Tensor() = default;
-  Tensor(int n_, int c_, int h_, int w_) : n(n_), c(c_), h(h_), w(w_), data(size_t(n_) * c_ * h_ * w_) {}
+  Tensor(int n_, int c_, int h_, int w_)
+      : n(n_), c(c_), h(h_), w(w_), data(size_t(n_) * c_ * h_ * w_) {}
   float& at(int in, int ic, int y, int x) { return data[((size_t(in) * c + ic) * h + y) * w + x]; }
   float at(int in, int ic, int y, int x) const {
     return data[((size_t(in) * c + ic) * h + y) * w + x];
@@ -41,9 +42,8 @@ inline Slice whole(Tensor& t) { return {&t, 0, t.c}; }
 float activate(float v, Activation a, float slope);
 
 // weight [cout][cin][k][k], padding k/2 on every side (same as the graph).
-void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel,
-            int stride, int pad, Activation act, float slope, const ConstSlice* residual,
-            Slice out);
+void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel, int stride,
+            int pad, Activation act, float slope, const ConstSlice* residual, Slice out);
 // weight [cin][cout][4][4]; stride 2, padding 1: out = 2 * in.
 void deconv4x4s2(ConstSlice in, const float* weight, const float* bias, int cout, Activation act,
                  float slope, Slice out);
@@ -54,8 +54,8 @@ void resize_bilinear(ConstSlice in, bool align_corners, Slice out);
 void camconv_maps(const std::vector<Intrinsics>& k, int full_w, int full_h, Slice out);
 // raw [inverse depth, confidence, (normals x3)] -> activated; inverse depth de-normalized
 // with f_n / mean focal of each sample when focal normalization is on.
-void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalization,
-           bool softplus, const std::vector<Intrinsics>& k, Slice out);
+void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalization, bool softplus,
+           const std::vector<Intrinsics>& k, Slice out);
 // 8-bit RGB, n images of valid_w x valid_h packed one after another, to the normalized input;
 // the padding beyond the valid region is zero.
 void input_convert(const uint8_t* rgb, int valid_w, int valid_h, const Architecture& arch,

@@ -11,8 +11,8 @@
 #define PIX 8
 #endif
 
-inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, int in_w,
-                              int in_halo, int in_cb0, int cin_blocks, __global const float* wt,
+inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, int in_w, int in_halo,
+                              int in_cb0, int cin_blocks, __global const float* wt,
                               __global const float* bias, __global float* out, int out_cbt,
                               int out_h, int out_w, int out_halo, int out_cb0,
                               __global const float* res, int res_cbt, int res_halo, int res_cb0,
@@ -34,9 +34,8 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
 #pragma unroll
     for (int p = 0; p < PIX; ++p) acc[c][p] = (float16)(0.0f);
 
-  __global const float* ibase = in + blocked_index(n, in_cb0, oy * stride - pad,
-                                                   ox0 * stride - pad, in_cbt, in_h, in_w,
-                                                   in_halo);
+  __global const float* ibase = in + blocked_index(n, in_cb0, oy * stride - pad, ox0 * stride - pad,
+                                                   in_cbt, in_h, in_w, in_halo);
   __global const float16* wp = (__global const float16*)wt + (size_t)g * cin_blocks * kk * 16 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
     __global const float* icb = ibase + cb * plane;
@@ -69,22 +68,22 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
       if (ox >= out_w) break;
       float16 v = acc[c][p] + b;
       if (has_res)
-        v += vload16(0, res + blocked_index(n, res_cb0 + cb, oy, ox, res_cbt, out_h, out_w,
-                                            res_halo));
+        v += vload16(0,
+                     res + blocked_index(n, res_cb0 + cb, oy, ox, res_cbt, out_h, out_w, res_halo));
       vstore16(activate16(v, act, slope), 0,
                out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
     }
   }
 }
 
-#define CONV_BLOCKED_ARGS                                                                       \
-  __global const float *in, int in_cbt, int in_h, int in_w, int in_halo, int in_cb0,            \
+#define CONV_BLOCKED_ARGS                                                                        \
+  __global const float *in, int in_cbt, int in_h, int in_w, int in_halo, int in_cb0,             \
       int cin_blocks, __global const float *wt, __global const float *bias, __global float *out, \
-      int out_cbt, int out_h, int out_w, int out_halo, int out_cb0, __global const float *res,  \
-      int res_cbt, int res_halo, int res_cb0, int has_res, int k, int stride, int pad, int act, \
+      int out_cbt, int out_h, int out_w, int out_halo, int out_cb0, __global const float *res,   \
+      int res_cbt, int res_halo, int res_cb0, int has_res, int k, int stride, int pad, int act,  \
       float slope, int groups
 #define CONV_BLOCKED_PASS                                                                      \
-  in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_h, out_w, \
+  in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_h, out_w,   \
       out_halo, out_cb0, res, res_cbt, res_halo, res_cb0, has_res, k, stride, pad, act, slope, \
       groups
 
@@ -100,11 +99,11 @@ __kernel void conv2d_blocked_s1_co16(CONV_BLOCKED_ARGS) {
 
 // The same for a plain NCHW input with few channels (the RGB stem): weights are packed as
 // [group][cin][k*k][COB*16 co] and the channel loop is a runtime loop.
-inline void conv_plain_tile(__global const float* in, int in_ct, int in_h, int in_w,
-                            int in_halo, int in_c0, int cin, __global const float* wt,
-                            __global const float* bias, __global float* out, int out_cbt,
-                            int out_h, int out_w, int out_halo, int out_cb0, int k, int stride,
-                            int pad, int act, float slope, int groups, const int COB) {
+inline void conv_plain_tile(__global const float* in, int in_ct, int in_h, int in_w, int in_halo,
+                            int in_c0, int cin, __global const float* wt,
+                            __global const float* bias, __global float* out, int out_cbt, int out_h,
+                            int out_w, int out_halo, int out_cb0, int k, int stride, int pad,
+                            int act, float slope, int groups, const int COB) {
   const int ox0 = get_global_id(0) * PIX;
   const int oy = get_global_id(1);
   const int n = get_global_id(2) / groups;
@@ -153,12 +152,12 @@ inline void conv_plain_tile(__global const float* in, int in_ct, int in_h, int i
   }
 }
 
-#define CONV_PLAIN_ARGS                                                                         \
-  __global const float *in, int in_ct, int in_h, int in_w, int in_halo, int in_c0, int cin,    \
-      __global const float *wt, __global const float *bias, __global float *out, int out_cbt,   \
-      int out_h, int out_w, int out_halo, int out_cb0, int k, int stride, int pad, int act,     \
+#define CONV_PLAIN_ARGS                                                                       \
+  __global const float *in, int in_ct, int in_h, int in_w, int in_halo, int in_c0, int cin,   \
+      __global const float *wt, __global const float *bias, __global float *out, int out_cbt, \
+      int out_h, int out_w, int out_halo, int out_cb0, int k, int stride, int pad, int act,   \
       float slope, int groups
-#define CONV_PLAIN_PASS                                                                   \
+#define CONV_PLAIN_PASS                                                                       \
   in, in_ct, in_h, in_w, in_halo, in_c0, cin, wt, bias, out, out_cbt, out_h, out_w, out_halo, \
       out_cb0, k, stride, pad, act, slope, groups
 

@@ -9,9 +9,8 @@
 
 inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w, int in_halo,
                         int in_cb0, int cin_blocks, __global const float* wt,
-                        __global const float* bias, __global float* out, int out_cbt,
-                        int out_halo, int out_cb0, int act, float slope, int groups,
-                        const int COB) {
+                        __global const float* bias, __global float* out, int out_cbt, int out_halo,
+                        int out_cb0, int act, float slope, int groups, const int COB) {
   const int mx0 = get_global_id(0) * DPIX;
   const int oy = get_global_id(1);
   const int n = get_global_id(2) / groups;
@@ -28,7 +27,8 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
 #pragma unroll
       for (int p = 0; p < DPIX; ++p) acc[a][c][p] = (float16)(0.0f);
 
-  __global const float16* wg = (__global const float16*)wt + (size_t)g * cin_blocks * 4 * 16 * 4 * COB;
+  __global const float16* wg =
+      (__global const float16*)wt + (size_t)g * cin_blocks * 4 * 16 * 4 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
     for (int ty = 0; ty < 2; ++ty) {
       const int ky = 1 - py + 2 * ty;
@@ -75,13 +75,13 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
   }
 }
 
-#define DECONV_ARGS                                                                             \
-  __global const float *in, int in_cbt, int in_h, int in_w, int in_halo, int in_cb0,            \
+#define DECONV_ARGS                                                                              \
+  __global const float *in, int in_cbt, int in_h, int in_w, int in_halo, int in_cb0,             \
       int cin_blocks, __global const float *wt, __global const float *bias, __global float *out, \
       int out_cbt, int out_halo, int out_cb0, int act, float slope, int groups
-#define DECONV_PASS                                                                          \
-  in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_halo, \
-      out_cb0, act, slope, groups
+#define DECONV_PASS                                                                               \
+  in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_halo, out_cb0, \
+      act, slope, groups
 
 __kernel void deconv4x4s2_co32(DECONV_ARGS) { deconv_tile(DECONV_PASS, 2); }
 __kernel void deconv4x4s2_co16(DECONV_ARGS) { deconv_tile(DECONV_PASS, 1); }

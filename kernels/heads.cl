@@ -2,10 +2,10 @@
 // activated plain maps. Inverse depth is linear or softplus, then scaled per sample by
 // f_n / f for focal-normalized models (scale = 1 otherwise); confidence is a sigmoid;
 // normals are scaled to unit length.
-__kernel void prediction_heads(__global const float* raw, int raw_cbt, int h, int w,
-                               int raw_halo, int raw_cb0, __global const float* depth_scale,
-                               int softplus, int normals, __global float* out, int out_ct,
-                               int out_halo, int out_c0) {
+__kernel void prediction_heads(__global const float* raw, int raw_cbt, int h, int w, int raw_halo,
+                               int raw_cb0, __global const float* depth_scale, int softplus,
+                               int normals, __global float* out, int out_ct, int out_halo,
+                               int out_c0) {
   const int x = get_global_id(0), y = get_global_id(1), n = get_global_id(2);
   if (x >= w) return;
   const float16 r = vload16(0, raw + blocked_index(n, raw_cb0, y, x, raw_cbt, h, w, raw_halo));

@@ -12,7 +12,8 @@ __kernel void maxpool3x3s2(__global const float* in, int in_cbt, int in_h, int i
     for (int kx = 0; kx < 3; ++kx) {
       const int ix = ox * 2 + kx - 1;
       if (ix < 0 || ix >= in_w) continue;
-      m = fmax(m, vload16(0, in + blocked_index(n, in_cb0 + cb, iy, ix, in_cbt, in_h, in_w, in_halo)));
+      m = fmax(m,
+               vload16(0, in + blocked_index(n, in_cb0 + cb, iy, ix, in_cbt, in_h, in_w, in_halo)));
     }
   }
   vstore16(m, 0, out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));

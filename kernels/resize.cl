@@ -4,10 +4,9 @@ inline float source_coordinate(int d, int in_size, int out_size, int align_corne
   return fmax(((float)d + 0.5f) * (float)in_size / (float)out_size - 0.5f, 0.0f);
 }
 
-__kernel void resize_bilinear(__global const float* in, int in_cbt, int in_h, int in_w,
-                              int in_halo, int in_cb0, __global float* out, int out_cbt,
-                              int out_h, int out_w, int out_halo, int out_cb0, int blocks,
-                              int align_corners) {
+__kernel void resize_bilinear(__global const float* in, int in_cbt, int in_h, int in_w, int in_halo,
+                              int in_cb0, __global float* out, int out_cbt, int out_h, int out_w,
+                              int out_halo, int out_cb0, int blocks, int align_corners) {
   const int ox = get_global_id(0), oy = get_global_id(1);
   const int n = get_global_id(2) / blocks, cb = get_global_id(2) % blocks;
   if (ox >= out_w) return;

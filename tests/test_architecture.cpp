@@ -66,15 +66,24 @@ TEST(Architecture, RejectsBadDescriptions) {
       {[](auto& j) { j["encoder"]["block"] = "dense"; }, "dense"},
       {[](auto& j) { j["encoder"]["stages"][0]["width"] = -3; }, "width"},
       {[](auto& j) { j["encoder"]["stages"][1]["stride"] = 3; }, "stride"},
-      {[](auto& j) { j["decoder"]["skip_widths"] = {32, 32}; }, "skip_widths"},
+      {[](auto& j) {
+         j["decoder"]["skip_widths"] = {32, 32};
+       },
+       "skip_widths"},
       {[](auto& j) { j["decoder"]["widths"] = "wide"; }, "widths"},
       {[](auto& j) { j["decoder"]["activation"] = "gelu"; }, "gelu"},
       {[](auto& j) { j["predictions"].erase(0); }, "predictions"},
       {[](auto& j) { j["predictions"][0] = {"inverse_depth"}; }, "confidence"},
-      {[](auto& j) { j["predictions"][4] = {"inverse_depth", "confidence", "albedo"}; }, "albedo"},
+      {[](auto& j) {
+         j["predictions"][4] = {"inverse_depth", "confidence", "albedo"};
+       },
+       "albedo"},
       {[](auto& j) { j["focal_normalization"] = -1; }, "focal_normalization"},
       {[](auto& j) { j["size_multiple"] = 48; }, "size_multiple"},
-      {[](auto& j) { j["input"]["std"] = {1, 0, 1}; }, "std"},
+      {[](auto& j) {
+         j["input"]["std"] = {1, 0, 1};
+       },
+       "std"},
       {[](auto& j) { j["default_longest_side"] = "big"; }, "default_longest_side"},
   };
   for (const Case& c : cases) {

@@ -79,7 +79,8 @@ TEST(CamConvMaps, DeviceMatchesReference) {
           for (int y = 0; y < lh; ++y)
             for (int x = 0; x < lw; ++x) (c < 6 ? maps : padding).push_back(got.at(n, c, y, x));
       expect_close(maps, want.data, 1e-5f, 1e-5f, name(w, h, lw, lh));
-      for (float v : padding) ASSERT_EQ(v, 0.f) << "padding lanes must be zero, " << name(w, h, lw, lh);
+      for (float v : padding)
+        ASSERT_EQ(v, 0.f) << "padding lanes must be zero, " << name(w, h, lw, lh);
     }
   }
 }

@@ -1,9 +1,8 @@
 // Intrinsics bookkeeping: resizing to the working resolution, padding to the size multiple
 // and sampling the outputs back must keep every output aligned with the original pixels.
 #include <cmath>
-#include <sstream>
-
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "engine/camera.h"
 #include "engine/error.h"
@@ -69,8 +68,8 @@ void check_round_trip(int w, int h, Intrinsics k, WorkingResolution res, int lev
   const double rx = double(g.valid_width) / w, ry = double(g.valid_height) / h;
   std::ostringstream what;
   what << w << "x" << h << " -> " << g.valid_width << "x" << g.valid_height << " padded "
-       << g.padded_width << "x" << g.padded_height << " level 1/" << level_div << " c=("
-       << k.cx << "," << k.cy << ")";
+       << g.padded_width << "x" << g.padded_height << " level 1/" << level_div << " c=(" << k.cx
+       << "," << k.cy << ")";
   double worst = 0;
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
@@ -85,11 +84,11 @@ void check_round_trip(int w, int h, Intrinsics k, WorkingResolution res, int lev
 }
 
 TEST(Geometry, OutputsComeBackAlignedWithOriginalPixels) {
-  check_round_trip(640, 480, {500, 500, 320, 240}, {320, 0, 0}, 2);   // shrink, 1/2 level
-  check_round_trip(333, 217, {300, 290, 40.5, 190}, {320, 0, 0}, 2);  // odd, off-centre, padded
-  check_round_trip(123, 77, {100, 100, 61, 38}, {320, 0, 0}, 8);      // upscale, coarse level
-  check_round_trip(500, 200, {400, 400, 250, 100}, {0, 224, 224}, 2); // aspect change
-  check_round_trip(96, 64, {80, 80, 48, 32}, {0, 0, 0}, 1);           // native size
+  check_round_trip(640, 480, {500, 500, 320, 240}, {320, 0, 0}, 2);    // shrink, 1/2 level
+  check_round_trip(333, 217, {300, 290, 40.5, 190}, {320, 0, 0}, 2);   // odd, off-centre, padded
+  check_round_trip(123, 77, {100, 100, 61, 38}, {320, 0, 0}, 8);       // upscale, coarse level
+  check_round_trip(500, 200, {400, 400, 250, 100}, {0, 224, 224}, 2);  // aspect change
+  check_round_trip(96, 64, {80, 80, 48, 32}, {0, 0, 0}, 1);            // native size
 }
 
 TEST(Geometry, HostResizeKeepsThePixelCentreConvention) {
@@ -102,7 +101,8 @@ TEST(Geometry, HostResizeKeepsThePixelCentreConvention) {
     cv::resize(ramp, out, cv::Size(vw, 4), 0, 0, vw < w ? cv::INTER_AREA : cv::INTER_LINEAR);
     const double s = double(vw) / w;
     for (int x = 2; x < vw - 2; ++x)
-      EXPECT_NEAR(out.at<cv::Vec3b>(1, x)[0], (x + 0.5) / s - 0.5, 1.0) << w << "->" << vw << " x=" << x;
+      EXPECT_NEAR(out.at<cv::Vec3b>(1, x)[0], (x + 0.5) / s - 0.5, 1.0)
+          << w << "->" << vw << " x=" << x;
   }
 }
 

@@ -1,7 +1,6 @@
 // The model loader against valid and malformed safetensors files: each defect is a clear
 // error naming the file and, where it applies, the tensor.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -9,7 +8,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "engine/error.h"
@@ -134,7 +132,8 @@ TEST_F(ModelFile, OverlappingOffsets) {
   // overlap is wrong).
   json& a = r.header[names[0]];
   json& b = r.header[names[1]];
-  const uint64_t size_b = b["data_offsets"][1].get<uint64_t>() - b["data_offsets"][0].get<uint64_t>();
+  const uint64_t size_b =
+      b["data_offsets"][1].get<uint64_t>() - b["data_offsets"][0].get<uint64_t>();
   const uint64_t start = a["data_offsets"][0].get<uint64_t>() + 4;
   b["data_offsets"] = {start, start + size_b};
   expect_rejected(write_raw("overlap.safetensors", r), "overlap");
@@ -172,7 +171,8 @@ TEST_F(ModelFile, MissingTensor) {
 
 TEST_F(ModelFile, ExtraTensor) {
   Raw r = read_raw();
-  r.header["encoder.fc.weight"] = {{"dtype", "F32"}, {"shape", {1}}, {"data_offsets", {r.data.size(), r.data.size() + 4}}};
+  r.header["encoder.fc.weight"] = {
+      {"dtype", "F32"}, {"shape", {1}}, {"data_offsets", {r.data.size(), r.data.size() + 4}}};
   r.data += std::string(4, '\0');
   expect_rejected(write_raw("extra.safetensors", r), "'encoder.fc.weight' is not used");
 }

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-
 #include <opencv2/imgproc.hpp>
 
 #include "engine/engine.h"
@@ -63,19 +62,18 @@ void compare_network(const Architecture& arch, int n, int h, int w, int valid_w,
     device().queue().finish();
     for (size_t t = 0; t < g.tensors.size(); ++t) {
       // Blocked concats hold padding lanes between segments: map channels back.
-      const ref::Tensor got = download(each.tensor(int(t)), physical_channels(g, {int(t), -1}),
-                                       g.tensors[t].c);
+      const ref::Tensor got =
+          download(each.tensor(int(t)), physical_channels(g, {int(t), -1}), g.tensors[t].c);
       const float scale = std::max(1.f, max_abs(want_all[t].data));
-      expect_close(got.data, want_all[t].data, 1e-4f * scale, 1e-3f,
-                   "tensor " + g.tensors[t].name);
+      expect_close(got.data, want_all[t].data, 1e-4f * scale, 1e-3f, "tensor " + g.tensors[t].name);
       if (::testing::Test::HasFailure()) return;
     }
   }
   Executor ex(device(), g, packed);
   cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rgb.size(),
                   const_cast<uint8_t*>(rgb.data()));
-  const std::string what = arch.name + " n=" + std::to_string(n) + " " + std::to_string(w) + "x" +
-                           std::to_string(h);
+  const std::string what =
+      arch.name + " n=" + std::to_string(n) + " " + std::to_string(w) + "x" + std::to_string(h);
   for (int run = 0; run < 2; ++run) {  // the second run reuses planned buffers
     ex.enqueue(drgb, valid_w, valid_h, k);
     device().queue().finish();
@@ -106,7 +104,9 @@ TEST(Network, SmallWithoutCamConvsFocalNormalizedBilinearMatchesReference) {
   compare_network(a, 1, 96, 64, 64, 96);
 }
 
-TEST(Network, ResNet50MatchesReference) { compare_network(load_arch("resnet50"), 1, 64, 96, 77, 64); }
+TEST(Network, ResNet50MatchesReference) {
+  compare_network(load_arch("resnet50"), 1, 64, 96, 77, 64);
+}
 
 TEST(Network, BatchNormFoldingMatchesUnfoldedReference) {
   // The stem conv followed by its batch-norm, computed unfolded, against the folded weights.
@@ -126,8 +126,8 @@ TEST(Network, BatchNormFoldingMatchesUnfoldedReference) {
   for (int c = 0; c < cout; ++c)
     for (int y = 0; y < 11; ++y)
       for (int x = 0; x < 10; ++x)
-        want.at(0, c, y, x) = std::max(
-            0.f, (raw.at(0, c, y, x) - mu[c]) / std::sqrt(var[c] + 1e-5f) * g[c] + b[c]);
+        want.at(0, c, y, x) =
+            std::max(0.f, (raw.at(0, c, y, x) - mu[c]) / std::sqrt(var[c] + 1e-5f) * g[c] + b[c]);
   const ConvWeights f = m.folded().at("encoder.conv1");
   ref::conv2d(ref::whole(in), f.weight.data(), f.bias.data(), cout, 7, 2, 3, Activation::kRelu, 0,
               nullptr, ref::whole(got));
@@ -169,7 +169,8 @@ TEST(Engine, PredictBatchMatchesReferencePipeline) {
     std::vector<float> dc(size_t(2) * 135 * 101), nr(size_t(3) * 135 * 101);
     const float sx = float(96.0 / 135 * r.depth.w / 96), sy = float(72.0 / 101 * r.depth.h / 96);
     ref::sample_output(ref::whole(r.depth), 0, 0, 2, sx, sy, false, 135, 101, dc.data());
-    const float nsx = float(96.0 / 135 * r.normals.w / 96), nsy = float(72.0 / 101 * r.normals.h / 96);
+    const float nsx = float(96.0 / 135 * r.normals.w / 96),
+                nsy = float(72.0 / 101 * r.normals.h / 96);
     ref::sample_output(ref::whole(r.normals), 0, 2, 3, nsx, nsy, true, 135, 101, nr.data());
     const std::vector<float> xi(dc.begin(), dc.begin() + 135 * 101);
     const std::vector<float> conf(dc.begin() + 135 * 101, dc.end());
@@ -178,8 +179,9 @@ TEST(Engine, PredictBatchMatchesReferencePipeline) {
     ASSERT_EQ(id.rows, 101);
     expect_close(std::vector<float>(id.begin<float>(), id.end<float>()), xi, 1e-4f * max_abs(xi),
                  1e-3f, "engine inverse depth, image " + std::to_string(i));
-    expect_close(std::vector<float>(got[i].confidence.begin<float>(), got[i].confidence.end<float>()),
-                 conf, 1e-4f, 1e-3f, "engine confidence, image " + std::to_string(i));
+    expect_close(
+        std::vector<float>(got[i].confidence.begin<float>(), got[i].confidence.end<float>()), conf,
+        1e-4f, 1e-3f, "engine confidence, image " + std::to_string(i));
     std::vector<cv::Mat> planes;
     cv::split(got[i].normals, planes);
     std::vector<float> gn;

@@ -64,7 +64,8 @@ void run_conv_case(const ConvCase& c, bool plain) {
   // Views inside larger tensors: input at offset 1, output and residual at block offset 1.
   const DeviceTensor din = upload(in, in_layout, pad + 1, 1, 0);
   const DeviceTensor dres = upload(res, Layout::kBlocked16, 0, 1, 0);
-  const DeviceTensor dout = alloc(c.n, c.cout, oh, ow, Layout::kBlocked16, 1, 1, (c.cout + 15) / 16 + 2);
+  const DeviceTensor dout =
+      alloc(c.n, c.cout, oh, ow, Layout::kBlocked16, 1, 1, (c.cout + 15) / 16 + 2);
   const PackedConv p = pack_conv(device(), w, c.cin, c.cout, c.k, c.stride, plain,
                                  identity_channels(c.cin, in_layout));
   enqueue_conv(device(), p, din, dout, c.residual ? &dres : nullptr, c.act, 0.1f);
@@ -87,7 +88,8 @@ TEST(Conv2d, ConcatenatedInputWithPaddedSegments) {
   ref::Tensor cat(n, 27, h, w);
   for (int c = 0; c < 27; ++c)
     for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) cat.at(0, c, y, x) = c < 6 ? a.at(0, c, y, x) : b.at(0, c - 6, y, x);
+      for (int x = 0; x < w; ++x)
+        cat.at(0, c, y, x) = c < 6 ? a.at(0, c, y, x) : b.at(0, c - 6, y, x);
   ConvWeights wt{random_floats(rng, size_t(cout) * 27 * 9), random_floats(rng, cout)};
   ref::Tensor want(n, cout, h, w);
   ref::conv2d(whole(cat), wt.weight.data(), wt.bias.data(), cout, 3, 1, 1, Activation::kNone, 0,
@@ -168,7 +170,8 @@ TEST(ResizeBilinear, MatchesReferenceBothConventions) {
     const DeviceTensor dout = alloc(n, c, oh, ow, Layout::kBlocked16, 1);
     enqueue_resize(device(), din, dout, ac);
     std::ostringstream what;
-    what << "c=" << c << " " << w << "x" << h << " -> " << ow << "x" << oh << " align_corners=" << ac;
+    what << "c=" << c << " " << w << "x" << h << " -> " << ow << "x" << oh
+         << " align_corners=" << ac;
     expect_close(download(dout, c).data, want.data, 1e-5f, 1e-5f, what.str());
   }
 }
@@ -187,12 +190,14 @@ TEST(PredictionHeads, MatchesReference) {
     std::vector<float> scale = {1.f, 1.f};
     if (fn)
       for (int s = 0; s < n; ++s) scale[s] = float(*fn / k[s].mean_focal());
-    cl::Buffer dscale(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, size_t(8), scale.data());
+    cl::Buffer dscale(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, size_t(8),
+                      scale.data());
     const DeviceTensor draw = upload(raw, Layout::kBlocked16, 1);
     const DeviceTensor dout = alloc(n, kc, h, w, Layout::kPlain, 0, 1, kc + 2);
     enqueue_heads(device(), draw, dscale, softplus, normals, dout);
     std::ostringstream what;
-    what << "normals=" << normals << " softplus=" << softplus << " fn=" << fn.has_value() << " " << w << "x" << h;
+    what << "normals=" << normals << " softplus=" << softplus << " fn=" << fn.has_value() << " "
+         << w << "x" << h;
     expect_close(download(dout, kc).data, want.data, 1e-6f, 1e-5f, what.str());
   }
 }
@@ -207,7 +212,8 @@ TEST(InputConvert, MatchesReferenceAndZeroesPadding) {
     for (auto& b : rgb) b = uint8_t(rng());
     ref::Tensor want(n, 3, h, w);
     ref::input_convert(rgb.data(), vw, vh, arch, whole(want));
-    cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rgb.size(), rgb.data());
+    cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rgb.size(),
+                    rgb.data());
     const DeviceTensor dout = alloc(n, 3, h, w, Layout::kPlain, 3);
     enqueue_input_convert(device(), drgb, vw, vh, arch, dout);
     expect_close(download(dout, 3).data, want.data, 1e-5f, 1e-5f,

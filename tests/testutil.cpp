@@ -123,9 +123,8 @@ void expect_close(const std::vector<float>& got, const std::vector<float>& want,
       worst_i = i;
     }
   }
-  EXPECT_LE(worst, 1.0) << what << ": worst at " << worst_i << ": got " << got[worst_i]
-                        << ", want " << want[worst_i] << " (atol " << atol << ", rtol " << rtol
-                        << ")";
+  EXPECT_LE(worst, 1.0) << what << ": worst at " << worst_i << ": got " << got[worst_i] << ", want "
+                        << want[worst_i] << " (atol " << atol << ", rtol " << rtol << ")";
 }
 
 }  // namespace camdepth::test

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
 #include <opencv2/imgcodecs.hpp>
 
 namespace {
@@ -47,8 +46,8 @@ int main(int argc, char** argv) {
   const double room_lo[3] = {-2.5, 0, -3}, room_hi[3] = {2.5, 2.8, 4.5};
   const double box_lo[3] = {-1.4, 0, 1.2}, box_hi[3] = {-0.4, 0.9, 2.4};
   const double table_lo[3] = {0.6, 0.7, 0.5}, table_hi[3] = {1.9, 0.78, 1.6};
-  const double colours[][3] = {{0.75, 0.7, 0.6}, {0.6, 0.7, 0.75}, {0.55, 0.45, 0.35},
-                               {0.9, 0.9, 0.88}, {0.7, 0.72, 0.7}, {0.8, 0.75, 0.7},
+  const double colours[][3] = {{0.75, 0.7, 0.6}, {0.6, 0.7, 0.75},  {0.55, 0.45, 0.35},
+                               {0.9, 0.9, 0.88}, {0.7, 0.72, 0.7},  {0.8, 0.75, 0.7},
                                {0.8, 0.3, 0.2},  {0.35, 0.25, 0.15}};
   const double light[3] = {0.4, 0.8, -0.45};
   for (int v = 0; v < h; ++v)
@@ -61,7 +60,8 @@ int main(int argc, char** argv) {
       const double p[3] = {cam[0] + hit.t * d[0], cam[1] + hit.t * d[1], cam[2] + hit.t * d[2]};
       const double* c = colours[hit.material];
       double tex = 1.0;
-      if (hit.material == 2) tex = (int(std::floor(p[0] * 2) + std::floor(p[2] * 2)) & 1) ? 1.0 : 0.75;
+      if (hit.material == 2)
+        tex = (int(std::floor(p[0] * 2) + std::floor(p[2] * 2)) & 1) ? 1.0 : 0.75;
       const double shade =
           0.35 + 0.65 * std::max(0.0, hit.nx * light[0] + hit.ny * light[1] + hit.nz * light[2]);
       const double fog = std::exp(-0.03 * hit.t);

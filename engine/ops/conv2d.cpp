@@ -56,10 +56,10 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
         for (int j = 0; j < cob * 16; ++j) {
           const int co = g * cob * 16 + j;
           if (co >= cout) continue;
-          const size_t dst = plain_input
-                                 ? ((size_t(g) * phys + p) * kk + t) * cob * 16 + j
-                                 : (((size_t(g) * (phys / 16) + p / 16) * kk + t) * 16 + p % 16) *
-                                           cob * 16 + j;
+          const size_t dst =
+              plain_input
+                  ? ((size_t(g) * phys + p) * kk + t) * cob * 16 + j
+                  : (((size_t(g) * (phys / 16) + p / 16) * kk + t) * 16 + p % 16) * cob * 16 + j;
           packed[dst] = w.weight[(size_t(co) * cin + ci) * kk + t];
         }
     }
@@ -71,7 +71,7 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
 void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
                   const DeviceTensor* residual, Activation act, float slope) {
   if (in.halo < c.pad) fail(ErrorKind::kDevice, "conv input halo smaller than its padding");
-  const char* family = c.plain_input  ? "conv2d_plain_co"
+  const char* family = c.plain_input   ? "conv2d_plain_co"
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
                                        : "conv2d_blocked_co";
   const std::string name = std::string(family) + (c.out_per_item == 2 ? "32" : "16");

@@ -29,7 +29,9 @@ PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
             const int co = g * cob * 16 + j;
             if (co >= cout) continue;
             const size_t dst =
-                ((((size_t(g) * (phys / 16) + p / 16) * 4 + ky) * 16 + p % 16) * 4 + kx) * cob * 16 + j;
+                ((((size_t(g) * (phys / 16) + p / 16) * 4 + ky) * 16 + p % 16) * 4 + kx) * cob *
+                    16 +
+                j;
             packed[dst] = w.weight[((size_t(ci) * cout + co) * 4 + ky) * 4 + kx];
           }
     }
@@ -42,8 +44,8 @@ PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
   return c;
 }
 
-void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in,
-                    const DeviceTensor& out, Activation act, float slope) {
+void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
+                    Activation act, float slope) {
   if (in.halo < 1) fail(ErrorKind::kDevice, "up-convolution input needs a one-pixel halo");
   cl::Kernel& k = d.kernel(c.out_per_item == 2 ? "deconv4x4s2_co32" : "deconv4x4s2_co16");
   int a = 0;

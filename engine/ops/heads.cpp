@@ -2,8 +2,8 @@
 
 namespace camdepth {
 
-void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale,
-                   bool softplus, bool normals, const DeviceTensor& out) {
+void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale, bool softplus,
+                   bool normals, const DeviceTensor& out) {
   cl::Kernel& k = d.kernel("prediction_heads");
   int a = 0;
   k.setArg(a++, raw.buffer);

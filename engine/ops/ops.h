@@ -39,17 +39,16 @@ PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
 
 void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
                   const DeviceTensor* residual, Activation act, float slope);
-void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in,
-                    const DeviceTensor& out, Activation act, float slope);
+void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
+                    Activation act, float slope);
 void enqueue_maxpool(Device& d, const DeviceTensor& in, const DeviceTensor& out);
-void enqueue_resize(Device& d, const DeviceTensor& in, const DeviceTensor& out,
-                    bool align_corners);
+void enqueue_resize(Device& d, const DeviceTensor& in, const DeviceTensor& out, bool align_corners);
 // intrinsics: float4 (fx, fy, cx, cy) per sample of the network input full_w x full_h.
 void enqueue_camconv_maps(Device& d, const cl::Buffer& intrinsics, int full_w, int full_h,
                           const DeviceTensor& out);
 // depth_scale: one float per sample (f_n / f, or 1).
-void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale,
-                   bool softplus, bool normals, const DeviceTensor& out);
+void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale, bool softplus,
+                   bool normals, const DeviceTensor& out);
 void enqueue_input_convert(Device& d, const cl::Buffer& rgb, int valid_w, int valid_h,
                            const Architecture& arch, const DeviceTensor& out);
 // Writes planar [channels][out_h][out_w] floats of sample n to dst.

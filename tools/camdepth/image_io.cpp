@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -48,10 +47,17 @@ cv::Mat read_rgb(const std::string& path) {
   }
   cv::Mat rgb;
   switch (m.channels()) {
-    case 1: cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB); break;
-    case 3: cv::cvtColor(m, rgb, cv::COLOR_BGR2RGB); break;
-    case 4: cv::cvtColor(m, rgb, cv::COLOR_BGRA2RGB); break;
-    default: fail(ErrorKind::kInvalidArgument, path + ": unsupported channel count");
+    case 1:
+      cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
+      break;
+    case 3:
+      cv::cvtColor(m, rgb, cv::COLOR_BGR2RGB);
+      break;
+    case 4:
+      cv::cvtColor(m, rgb, cv::COLOR_BGRA2RGB);
+      break;
+    default:
+      fail(ErrorKind::kInvalidArgument, path + ": unsupported channel count");
   }
   return rgb;
 }
@@ -62,7 +68,8 @@ cv::Mat depth_preview(const cv::Mat& inverse_depth) {
   std::sort(v.begin(), v.end());
   const float lo = v[v.size() * 2 / 100], hi = v[std::min(v.size() - 1, v.size() * 98 / 100)];
   cv::Mat u8;
-  inverse_depth.convertTo(u8, CV_8U, 255.0 / std::max(hi - lo, 1e-6f), -lo * 255.0 / std::max(hi - lo, 1e-6f));
+  inverse_depth.convertTo(u8, CV_8U, 255.0 / std::max(hi - lo, 1e-6f),
+                          -lo * 255.0 / std::max(hi - lo, 1e-6f));
   cv::Mat colour;
   cv::applyColorMap(u8, colour, cv::COLORMAP_TURBO);
   return colour;

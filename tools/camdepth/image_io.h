@@ -1,8 +1,7 @@
 #pragma once
 // Reading input images and writing the engine's maps as files.
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "engine/engine.h"
 

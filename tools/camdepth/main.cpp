@@ -7,11 +7,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "engine/device.h"
 #include "engine/engine.h"
@@ -128,8 +127,10 @@ int predict(const Args& a) {
   EngineOptions opt;
   opt.device = a.get("device");
   opt.cache_dir = a.get("cache-dir");
-  if (a.has("longest-side")) opt.resolution.longest_side = static_cast<int>(a.number("longest-side"));
-  if (a.has("size")) std::tie(opt.resolution.fixed_width, opt.resolution.fixed_height) = parse_size(a.get("size"));
+  if (a.has("longest-side"))
+    opt.resolution.longest_side = static_cast<int>(a.number("longest-side"));
+  if (a.has("size"))
+    std::tie(opt.resolution.fixed_width, opt.resolution.fixed_height) = parse_size(a.get("size"));
   const cv::Mat image = read_rgb(a.positional[0]);
   const auto engine = Engine::create(a.get("model", default_model()), opt);
   const Prediction p = engine->predict(image, k);
@@ -213,9 +214,12 @@ int main(int argc, char** argv) {
   } catch (const camdepth::Error& e) {
     std::cerr << "camdepth: " << e.what() << "\n";
     switch (e.kind()) {
-      case camdepth::ErrorKind::kInvalidArgument: return 2;
-      case camdepth::ErrorKind::kInvalidModel: return 3;
-      default: return 1;
+      case camdepth::ErrorKind::kInvalidArgument:
+        return 2;
+      case camdepth::ErrorKind::kInvalidModel:
+        return 3;
+      default:
+        return 1;
     }
   } catch (const std::exception& e) {
     std::cerr << "camdepth: " << e.what() << "\n";

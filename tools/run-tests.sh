@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Every test on a fresh machine: install what is missing, check formatting, build with
+# warnings as errors and run all tests, then the same under AddressSanitizer and
+# UndefinedBehaviorSanitizer.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+tools/install-deps.sh
+tools/check-format.sh
+
+tools/build.sh build -DCMAKE_BUILD_TYPE=Release -DCAMDEPTH_WERROR=ON
+(cd build && ctest -j"$(nproc)" --output-on-failure)
+
+tools/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMDEPTH_WERROR=ON \
+  -DCAMDEPTH_SANITIZE=ON -DCAMDEPTH_BUILD_BENCH=OFF
+(cd build-asan && ctest -j"$(nproc)" --output-on-failure)
