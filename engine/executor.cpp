@@ -114,6 +114,14 @@ void Executor::plan(bool share_buffers) {
       if (last[t] == i && slot_of[t] >= 0) slots[slot_of[t]].busy = false;
   }
   intrinsics_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(cl_float4) * graph_.n);
+  // One scratch for the CAM-Conv axis tables, sized for the largest level; the queue is
+  // in order, so the levels can share it.
+  size_t scratch = sizeof(cl_float4);
+  for (const Node& nd : graph_.nodes)
+    if (nd.kind == OpKind::kCamMaps)
+      scratch = std::max(scratch, camconv_scratch_bytes(whole(nd.output.tensor)));
+  camconv_scratch_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, scratch);
+  device_bytes_ += scratch;
   depth_scale_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(float) * graph_.n);
 }
 
@@ -144,51 +152,64 @@ DeviceTensor Executor::view(View v) const {
 
 void Executor::enqueue(const cl::Buffer& rgb, int valid_w, int valid_h,
                        const std::vector<Intrinsics>& k) {
+  set_inputs(rgb, valid_w, valid_h, k);
+  for (size_t i = 0; i < graph_.nodes.size(); ++i) enqueue_node(i);
+}
+
+void Executor::set_inputs(const cl::Buffer& rgb, int valid_w, int valid_h,
+                          const std::vector<Intrinsics>& k) {
   if (static_cast<int>(k.size()) != graph_.n)
     fail(ErrorKind::kInvalidArgument, "one intrinsics per image is needed");
-  const Architecture& a = graph_.arch;
+  if (valid_w > graph_.w || valid_h > graph_.h)
+    fail(ErrorKind::kInvalidArgument, "the image is larger than the planned network input");
   std::vector<cl_float4> ks(k.size());
   std::vector<float> scale(k.size(), 1.f);
+  const auto& fn = graph_.arch.focal_normalization;
   for (size_t i = 0; i < k.size(); ++i) {
     ks[i] = {{float(k[i].fx), float(k[i].fy), float(k[i].cx), float(k[i].cy)}};
-    if (a.focal_normalization) scale[i] = float(*a.focal_normalization / k[i].mean_focal());
+    if (fn) scale[i] = float(*fn / k[i].mean_focal());
   }
   cl::CommandQueue& q = device_.queue();
   // Blocking writes: the host vectors die with this call, and they are tiny.
   q.enqueueWriteBuffer(intrinsics_, CL_TRUE, 0, ks.size() * sizeof(cl_float4), ks.data());
   q.enqueueWriteBuffer(depth_scale_, CL_TRUE, 0, scale.size() * sizeof(float), scale.data());
-  for (size_t i = 0; i < graph_.nodes.size(); ++i) {
-    const Node& nd = graph_.nodes[i];
-    for (int t : clear_before_[i]) enqueue_clear_halo(device_, whole(t));
-    const DeviceTensor out = view(nd.output);
-    switch (nd.kind) {
-      case OpKind::kInputConvert:
-        enqueue_input_convert(device_, rgb, valid_w, valid_h, a, out);
-        break;
-      case OpKind::kConv: {
-        DeviceTensor res;
-        if (nd.residual.tensor >= 0) res = view(nd.residual);
-        enqueue_conv(device_, weights_.at(nd.name), view(nd.input), out,
-                     nd.residual.tensor >= 0 ? &res : nullptr, nd.activation, nd.slope);
-        break;
-      }
-      case OpKind::kDeconv:
-        enqueue_deconv(device_, weights_.at(nd.name), view(nd.input), out, nd.activation, nd.slope);
-        break;
-      case OpKind::kMaxPool:
-        enqueue_maxpool(device_, view(nd.input), out);
-        break;
-      case OpKind::kResize:
-        enqueue_resize(device_, view(nd.input), out, nd.align_corners);
-        break;
-      case OpKind::kCamMaps:
-        enqueue_camconv_maps(device_, intrinsics_, graph_.w, graph_.h, out);
-        break;
-      case OpKind::kHeads:
-        enqueue_heads(device_, view(nd.input), depth_scale_, a.inverse_depth_softplus, nd.normals,
-                      out);
-        break;
+  rgb_ = rgb;
+  valid_w_ = valid_w;
+  valid_h_ = valid_h;
+}
+
+void Executor::enqueue_node(size_t i) {
+  const Node& nd = graph_.nodes[i];
+  const Architecture& a = graph_.arch;
+  for (int t : clear_before_[i]) enqueue_clear_halo(device_, whole(t));
+  const DeviceTensor out = view(nd.output);
+  switch (nd.kind) {
+    case OpKind::kInputConvert:
+      enqueue_input_convert(device_, rgb_, valid_w_, valid_h_, a, out);
+      break;
+    case OpKind::kConv: {
+      DeviceTensor res;
+      if (nd.residual.tensor >= 0) res = view(nd.residual);
+      enqueue_conv(device_, weights_.at(nd.name), view(nd.input), out,
+                   nd.residual.tensor >= 0 ? &res : nullptr, nd.activation, nd.slope);
+      break;
     }
+    case OpKind::kDeconv:
+      enqueue_deconv(device_, weights_.at(nd.name), view(nd.input), out, nd.activation, nd.slope);
+      break;
+    case OpKind::kMaxPool:
+      enqueue_maxpool(device_, view(nd.input), out);
+      break;
+    case OpKind::kResize:
+      enqueue_resize(device_, view(nd.input), out, nd.align_corners);
+      break;
+    case OpKind::kCamMaps:
+      enqueue_camconv_maps(device_, intrinsics_, graph_.w, graph_.h, camconv_scratch_, out);
+      break;
+    case OpKind::kHeads:
+      enqueue_heads(device_, view(nd.input), depth_scale_, a.inverse_depth_softplus, nd.normals,
+                    out);
+      break;
   }
 }
 

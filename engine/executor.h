@@ -30,6 +30,11 @@ class Executor {
   // Enqueues the network for rgb (n images of valid_w x valid_h, interleaved, already on the
   // device) and per-sample network intrinsics. Does not wait.
   void enqueue(const cl::Buffer& rgb, int valid_w, int valid_h, const std::vector<Intrinsics>& k);
+  // The same in parts, for per-layer profiling: the inputs, then node i (with the halo
+  // clearing that precedes it). enqueue() is set_inputs() followed by every node in order.
+  void set_inputs(const cl::Buffer& rgb, int valid_w, int valid_h,
+                  const std::vector<Intrinsics>& k);
+  void enqueue_node(size_t i);
   const Graph& graph() const { return graph_; }
   DeviceTensor tensor(int id) const { return whole(id); }
   size_t device_bytes() const { return device_bytes_; }
@@ -49,7 +54,9 @@ class Executor {
   // Tensors whose halo is cleared just before node i runs: their first producer. Earlier
   // would be wrong, since the buffer may still hold a previous tensor's data.
   std::vector<std::vector<int>> clear_before_;
-  cl::Buffer intrinsics_, depth_scale_;
+  cl::Buffer intrinsics_, depth_scale_, camconv_scratch_;
+  cl::Buffer rgb_;
+  int valid_w_ = 0, valid_h_ = 0;
   size_t device_bytes_ = 0;
 };
 

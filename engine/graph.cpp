@@ -165,8 +165,8 @@ void skip_conv(Builder& b, int level, int skip, View out) {
       for (View* v : {&nd.input, &nd.residual, &nd.output})
         if (v->tensor == skip) v->segment = 1;
     }
-    b.simple(OpKind::kCamMaps, -1, {skip, 0});
-    g.nodes.back().input = {};
+    b.simple(OpKind::kCamMaps, -1, {skip, 0},
+             "decoder.level" + std::to_string(level) + ".camconv_maps");
   }
   b.conv("decoder.skip" + std::to_string(level), "", skip, out, a.decoder.skip_widths[level - 1],
          a.decoder.skip_kernel, 1, a.decoder.activation);

@@ -15,20 +15,34 @@ inline float interpolated_atan(float xf, int full_size, float c, float f) {
   return (1 - t) * atan((x0 - c + 0.5f) / f) + t * atan((x1 - c + 0.5f) / f);
 }
 
-__kernel void camconv_maps(__global const float4* intrinsics, int full_w, int full_h,
-                           __global float* out, int out_cbt, int out_h, int out_w, int out_halo,
-                           int out_cb0) {
+// The maps are separable: nc_x, fov_x, cc_x depend on the column only, the y maps on the row.
+// First one (nc, fov, cc) triple per level column or row and sample, so atan runs w + h
+// times instead of 2 w h; then the 2-D kernel only gathers.
+__kernel void camconv_axis_table(__global const float4* intrinsics, int full_size, int level_size,
+                                 int axis, __global float4* table, int table_offset) {
+  const int j = get_global_id(0), n = get_global_id(1);
+  if (j >= level_size) return;
+  const float4 k = intrinsics[n];
+  const float c = axis == 0 ? k.z : k.w, f = axis == 0 ? k.x : k.y;
+  const float xf = full_coordinate(j, level_size, full_size);
+  table[table_offset + (size_t)n * level_size + j] =
+      (float4)(xf / (full_size - 1) * 2 - 1, interpolated_atan(xf, full_size, c, f),
+               (xf - c + 0.5f) / 320.0f, 0.0f);
+}
+
+// tables: the x table, then the y table from element y_offset.
+__kernel void camconv_maps(__global const float4* tables, int y_offset, __global float* out,
+                           int out_cbt, int out_h, int out_w, int out_halo, int out_cb0) {
   const int x = get_global_id(0), y = get_global_id(1), n = get_global_id(2);
   if (x >= out_w) return;
-  const float4 k = intrinsics[n];
-  const float xf = full_coordinate(x, out_w, full_w);
-  const float yf = full_coordinate(y, out_h, full_h);
+  const float4 tx = tables[(size_t)n * out_w + x];
+  const float4 ty = tables[y_offset + (size_t)n * out_h + y];
   float16 v = (float16)(0.0f);
-  v.s0 = xf / (full_w - 1) * 2 - 1;
-  v.s1 = yf / (full_h - 1) * 2 - 1;
-  v.s2 = interpolated_atan(xf, full_w, k.z, k.x);
-  v.s3 = interpolated_atan(yf, full_h, k.w, k.y);
-  v.s4 = (xf - k.z + 0.5f) / 320.0f;
-  v.s5 = (yf - k.w + 0.5f) / 320.0f;
+  v.s0 = tx.x;
+  v.s1 = ty.x;
+  v.s2 = tx.y;
+  v.s3 = ty.y;
+  v.s4 = tx.z;
+  v.s5 = ty.z;
   vstore16(v, 0, out + blocked_index(n, out_cb0, y, x, out_cbt, out_h, out_w, out_halo));
 }

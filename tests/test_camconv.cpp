@@ -71,7 +71,8 @@ TEST(CamConvMaps, DeviceMatchesReference) {
       ref::camconv_maps(kCameras, w, h, ref::whole(want));
       // The maps go into block 1 of a three-block concat, as in the network.
       const DeviceTensor out = alloc(3, 6, lh, lw, Layout::kBlocked16, 1, 1, 3);
-      enqueue_camconv_maps(device(), dk, w, h, out);
+      const cl::Buffer scratch(device().context(), CL_MEM_READ_WRITE, camconv_scratch_bytes(out));
+      enqueue_camconv_maps(device(), dk, w, h, scratch, out);
       const ref::Tensor got = download(out, 16);
       std::vector<float> maps, padding;
       for (int n = 0; n < 3; ++n)

@@ -44,8 +44,10 @@ void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, cons
 void enqueue_maxpool(Device& d, const DeviceTensor& in, const DeviceTensor& out);
 void enqueue_resize(Device& d, const DeviceTensor& in, const DeviceTensor& out, bool align_corners);
 // intrinsics: float4 (fx, fy, cx, cy) per sample of the network input full_w x full_h.
+// scratch: at least camconv_scratch_bytes(out) bytes for the per-axis tables.
+size_t camconv_scratch_bytes(const DeviceTensor& out);
 void enqueue_camconv_maps(Device& d, const cl::Buffer& intrinsics, int full_w, int full_h,
-                          const DeviceTensor& out);
+                          const cl::Buffer& scratch, const DeviceTensor& out);
 // depth_scale: one float per sample (f_n / f, or 1).
 void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale, bool softplus,
                    bool normals, const DeviceTensor& out);
