@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -91,11 +94,34 @@ std::string hex(uint64_t v) {
   return o.str();
 }
 
-bool read_file(const fs::path& p, std::vector<unsigned char>& out) {
+// Cache entries carry a header (magic, length, checksum) that is checked before the driver
+// sees the binary: some drivers (PoCL) abort the process on a corrupt one.
+constexpr char kCacheMagic[8] = {'C', 'D', 'K', 'B', 'I', 'N', '0', '1'};
+
+bool read_cached_binary(const fs::path& p, std::vector<unsigned char>& out) {
   std::ifstream in(p, std::ios::binary);
   if (!in) return false;
-  out.assign(std::istreambuf_iterator<char>(in), {});
-  return !out.empty();
+  std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)), {});
+  const size_t header = sizeof kCacheMagic + 16;
+  if (all.size() <= header || std::memcmp(all.data(), kCacheMagic, sizeof kCacheMagic) != 0)
+    return false;
+  uint64_t length = 0, checksum = 0;
+  std::memcpy(&length, all.data() + 8, 8);
+  std::memcpy(&checksum, all.data() + 16, 8);
+  if (length != all.size() - header) return false;
+  out.assign(all.begin() + header, all.end());
+  return fnv1a(std::string(out.begin(), out.end())) == checksum;
+}
+
+std::vector<unsigned char> with_cache_header(const std::vector<unsigned char>& binary) {
+  std::vector<unsigned char> out(kCacheMagic, kCacheMagic + sizeof kCacheMagic);
+  const uint64_t length = binary.size();
+  const uint64_t checksum = fnv1a(std::string(binary.begin(), binary.end()));
+  out.resize(24);
+  std::memcpy(out.data() + 8, &length, 8);
+  std::memcpy(out.data() + 16, &checksum, 8);
+  out.insert(out.end(), binary.begin(), binary.end());
+  return out;
 }
 
 void write_file_atomically(const fs::path& p, const std::vector<unsigned char>& data) {
@@ -188,7 +214,7 @@ void Device::build_programs(const std::string& cache_dir) {
     cl::Program program;
     bool built = false;
     std::vector<unsigned char> binary;
-    if (!cache_dir.empty() && read_file(cached, binary)) {
+    if (!cache_dir.empty() && read_cached_binary(cached, binary)) {
       try {
         program = cl::Program(context_, {device_}, cl::Program::Binaries{binary});
         program.build({device_}, options.c_str());
@@ -206,9 +232,12 @@ void Device::build_programs(const std::string& cache_dir) {
         fail(ErrorKind::kDevice, "kernel family '" + family + "' failed to build on " + info_.name +
                                      ":\n" + program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_));
       }
+      if (std::getenv("CAMDEPTH_PRINT_BUILD_LOG"))  // for kernel development
+        std::fprintf(stderr, "[%s]\n%s\n", family.c_str(),
+                     program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_).c_str());
       if (!cache_dir.empty()) {
         const auto binaries = program.getInfo<CL_PROGRAM_BINARIES>();
-        if (!binaries.empty()) write_file_atomically(cached, binaries[0]);
+        if (!binaries.empty()) write_file_atomically(cached, with_cache_header(binaries[0]));
       }
     }
     std::vector<cl::Kernel> ks;
@@ -227,7 +256,8 @@ cl::Kernel& Device::kernel(const std::string& name) {
 
 void Device::launch(cl::Kernel& k, const cl::NDRange& global) {
   cl::NDRange local = cl::NullRange;
-  if (params_.row_work_groups && global.dimensions() >= 1 && global[0] <= 1024)
+  const size_t kernel_max = k.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_);
+  if (params_.row_work_groups && global.dimensions() >= 1 && global[0] <= std::min<size_t>(kernel_max, 1024))
     local = global.dimensions() == 3
                 ? cl::NDRange(global[0], 1, 1)
                 : (global.dimensions() == 2 ? cl::NDRange(global[0], 1) : cl::NDRange(global[0]));

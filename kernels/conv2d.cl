@@ -58,6 +58,8 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
     }
   }
 
+  // The pragma matters (about 1.7x here) once COB is constant after inlining; the compiler's
+  // "loop not unrolled" warning is about the never-called standalone copy.
 #pragma unroll
   for (int c = 0; c < COB; ++c) {
     const int cb = g * COB + c;
@@ -65,13 +67,14 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
 #pragma unroll
     for (int p = 0; p < PIX; ++p) {
       const int ox = ox0 + p;
-      if (ox >= out_w) break;
-      float16 v = acc[c][p] + b;
-      if (has_res)
-        v += vload16(0,
-                     res + blocked_index(n, res_cb0 + cb, oy, ox, res_cbt, out_h, out_w, res_halo));
-      vstore16(activate16(v, act, slope), 0,
-               out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+      if (ox < out_w) {  // a guard, not a break: loops with breaks do not unroll
+        float16 v = acc[c][p] + b;
+        if (has_res)
+          v += vload16(
+              0, res + blocked_index(n, res_cb0 + cb, oy, ox, res_cbt, out_h, out_w, res_halo));
+        vstore16(activate16(v, act, slope), 0,
+                 out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+      }
     }
   }
 }
@@ -138,6 +141,8 @@ inline void conv_plain_tile(__global const float* in, int in_ct, int in_h, int i
     }
   }
 
+  // The pragma matters (about 1.7x here) once COB is constant after inlining; the compiler's
+  // "loop not unrolled" warning is about the never-called standalone copy.
 #pragma unroll
   for (int c = 0; c < COB; ++c) {
     const int cb = g * COB + c;
@@ -145,9 +150,9 @@ inline void conv_plain_tile(__global const float* in, int in_ct, int in_h, int i
 #pragma unroll
     for (int p = 0; p < PIX; ++p) {
       const int ox = ox0 + p;
-      if (ox >= out_w) break;
-      vstore16(activate16(acc[c][p] + b, act, slope), 0,
-               out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+      if (ox < out_w)
+        vstore16(activate16(acc[c][p] + b, act, slope), 0,
+                 out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
     }
   }
 }

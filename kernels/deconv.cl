@@ -17,7 +17,6 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
   const int g = get_global_id(2) % groups;
   const int py = oy & 1, my = oy >> 1;
   const int out_h = 2 * in_h, out_w = 2 * in_w;
-  const size_t plane = (size_t)(in_h + 2 * in_halo) * (in_w + 2 * in_halo) * 16;
 
   float16 acc[2][2][DPIX];  // [output phase x][channel block][position]
 #pragma unroll
@@ -56,20 +55,22 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
       }
     }
   }
-  (void)plane;
 
+  // The pragma matters (about 1.7x here) once COB is constant after inlining; the compiler's
+  // "loop not unrolled" warning is about the never-called standalone copy.
 #pragma unroll
   for (int c = 0; c < COB; ++c) {
     const int cb = g * COB + c;
     const float16 b = vload16(0, bias + cb * 16);
 #pragma unroll
     for (int p = 0; p < DPIX; ++p) {
-      if (mx0 + p >= in_w) break;
+      if (mx0 + p < in_w) {  // a guard, not a break: loops with breaks do not unroll
 #pragma unroll
-      for (int px = 0; px < 2; ++px) {
-        const int ox = 2 * (mx0 + p) + px;
-        vstore16(activate16(acc[px][c][p] + b, act, slope), 0,
-                 out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+        for (int px = 0; px < 2; ++px) {
+          const int ox = 2 * (mx0 + p) + px;
+          vstore16(activate16(acc[px][c][p] + b, act, slope), 0,
+                   out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+        }
       }
     }
   }

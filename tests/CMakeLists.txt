@@ -4,7 +4,7 @@ include(GoogleTest)
 add_library(camdepth_testutil STATIC testutil.cpp)
 target_link_libraries(camdepth_testutil PUBLIC camdepth_engine GTest::gtest)
 
-foreach(t ops camconv network model_file architecture geometry)
+foreach(t ops camconv network model_file architecture geometry device)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE camdepth_testutil GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

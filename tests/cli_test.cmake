@@ -45,3 +45,10 @@ file(WRITE ${WORK_DIR}/broken.safetensors "12345678garbage")
 run(3 ${CAMDEPTH} predict ${image} --f 500 --cx 320 --cy 240 --model ${WORK_DIR}/broken.safetensors --out ${WORK_DIR}/x)
 run(1 ${CAMDEPTH} predict ${image} --f 500 --cx 320 --cy 240 --device no-such-device-xyz --model ${model} --out ${WORK_DIR}/x)
 run(2 ${CAMDEPTH} frobnicate)
+
+# No OpenCL driver at all: the message says what to install.
+file(MAKE_DIRECTORY ${WORK_DIR}/no-icds)
+run(1 ${CMAKE_COMMAND} -E env OCL_ICD_VENDORS=${WORK_DIR}/no-icds ${CAMDEPTH} devices)
+if(NOT last_output MATCHES "pocl-opencl-icd")
+  message(FATAL_ERROR "no-platform error does not say what to install:\n${last_output}")
+endif()

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <thread>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/engine.h"
@@ -190,6 +191,54 @@ TEST(Engine, PredictBatchMatchesReferencePipeline) {
   }
 }
 
+TEST(Engine, MixedSizesInOneBatchMatchSinglePredictions) {
+  EngineOptions opt;
+  opt.resolution.longest_side = 64;
+  const auto engine = Engine::create(Model::random(load_arch("small"), 2), opt);
+  std::vector<cv::Mat> images;
+  for (cv::Size s : {cv::Size(80, 60), cv::Size(45, 90), cv::Size(80, 60)}) {
+    cv::Mat im(s, CV_8UC3);
+    cv::randu(im, 0, 255);
+    images.push_back(im);
+  }
+  const std::vector<Intrinsics> k = {{70, 70, 40, 30}, {50, 55, 20, 47}, {90, 80, 35, 33}};
+  const auto batch = engine->predict_batch(images, k);
+  for (size_t i = 0; i < images.size(); ++i) {
+    const Prediction one = engine->predict(images[i], k[i]);
+    ASSERT_EQ(batch[i].inverse_depth.size(), images[i].size());
+    expect_close(std::vector<float>(batch[i].inverse_depth.begin<float>(), batch[i].inverse_depth.end<float>()),
+                 std::vector<float>(one.inverse_depth.begin<float>(), one.inverse_depth.end<float>()),
+                 1e-6f, 1e-5f, "image " + std::to_string(i));
+  }
+}
+
+TEST(Engine, ConcurrentCallersGetTheirOwnResults) {
+  const auto engine = Engine::create(Model::random(load_arch("small"), 2));
+  std::vector<cv::Mat> images;
+  std::vector<Intrinsics> k;
+  std::vector<cv::Mat> want;
+  for (int i = 0; i < 4; ++i) {
+    cv::Mat im(50 + 7 * i, 70 - 5 * i, CV_8UC3);
+    cv::randu(im, 0, 255);
+    images.push_back(im);
+    k.push_back({60.0 + 10 * i, 60.0 + 10 * i, 30.0 + i, 25.0 - i});
+    want.push_back(engine->predict(im, k.back()).inverse_depth);
+  }
+  std::vector<std::thread> threads;
+  std::vector<int> mismatches(4, 0);
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int r = 0; r < 3; ++r) {
+        const int i = (t + r) % 4;
+        const cv::Mat got = engine->predict(images[i], k[i]).inverse_depth;
+        if (got.size() != want[i].size() || cv::norm(got, want[i], cv::NORM_INF) > 1e-6)
+          ++mismatches[t];
+      }
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(mismatches[t], 0) << "thread " << t;
+}
+
 TEST(Engine, RejectsBadInputWithClearErrors) {
   const auto engine = Engine::create(Model::random(load_arch("small"), 1));
   const cv::Mat ok(48, 64, CV_8UC3, cv::Scalar(10, 20, 30));
@@ -211,6 +260,15 @@ TEST(Engine, RejectsBadInputWithClearErrors) {
   expect_invalid(ok, {50, 50, 1e6, 24}, "cx");
   expect_invalid(ok, {50, 50, 32, -500}, "cy");
   EXPECT_NO_THROW(engine->predict(ok, {50, 50, 32, 24}));
+  EngineOptions small_limit;
+  small_limit.limits.max_pixels = 1000;
+  const auto limited = Engine::create(Model::random(load_arch("small"), 1), small_limit);
+  try {
+    limited->predict(ok, {50, 50, 32, 24});
+    ADD_FAILURE() << "accepted an image over the pixel limit";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("maximum"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

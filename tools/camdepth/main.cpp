@@ -187,7 +187,10 @@ int model_info(const Args& a) {
 int run(int argc, char** argv) {
   if (argc < 2) throw UsageError("no command");
   const std::string cmd = argv[1];
-  if (cmd == "devices") return devices();
+  if (cmd == "devices") {
+    if (argc > 2) throw UsageError("devices takes no arguments");
+    return devices();
+  }
   if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
   if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "init")
     return model_init(Args(argc, argv, 3, {"f16"}));
