@@ -257,7 +257,8 @@ cl::Kernel& Device::kernel(const std::string& name) {
 void Device::launch(cl::Kernel& k, const cl::NDRange& global) {
   cl::NDRange local = cl::NullRange;
   const size_t kernel_max = k.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_);
-  if (params_.row_work_groups && global.dimensions() >= 1 && global[0] <= std::min<size_t>(kernel_max, 1024))
+  if (params_.row_work_groups && global.dimensions() >= 1 &&
+      global[0] <= std::min<size_t>(kernel_max, 1024))
     local = global.dimensions() == 3
                 ? cl::NDRange(global[0], 1, 1)
                 : (global.dimensions() == 2 ? cl::NDRange(global[0], 1) : cl::NDRange(global[0]));

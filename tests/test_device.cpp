@@ -1,6 +1,5 @@
 // Device listing and selection, and the kernel binary cache.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>

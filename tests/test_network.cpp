@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <thread>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "engine/engine.h"
 #include "engine/error.h"
@@ -206,9 +206,11 @@ TEST(Engine, MixedSizesInOneBatchMatchSinglePredictions) {
   for (size_t i = 0; i < images.size(); ++i) {
     const Prediction one = engine->predict(images[i], k[i]);
     ASSERT_EQ(batch[i].inverse_depth.size(), images[i].size());
-    expect_close(std::vector<float>(batch[i].inverse_depth.begin<float>(), batch[i].inverse_depth.end<float>()),
-                 std::vector<float>(one.inverse_depth.begin<float>(), one.inverse_depth.end<float>()),
-                 1e-6f, 1e-5f, "image " + std::to_string(i));
+    expect_close(
+        std::vector<float>(batch[i].inverse_depth.begin<float>(),
+                           batch[i].inverse_depth.end<float>()),
+        std::vector<float>(one.inverse_depth.begin<float>(), one.inverse_depth.end<float>()), 1e-6f,
+        1e-5f, "image " + std::to_string(i));
   }
 }
 
