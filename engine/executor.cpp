@@ -162,17 +162,21 @@ void Executor::set_inputs(const cl::Buffer& rgb, int valid_w, int valid_h,
     fail(ErrorKind::kInvalidArgument, "one intrinsics per image is needed");
   if (valid_w > graph_.w || valid_h > graph_.h)
     fail(ErrorKind::kInvalidArgument, "the image is larger than the planned network input");
-  std::vector<cl_float4> ks(k.size());
-  std::vector<float> scale(k.size(), 1.f);
+  // Members, not locals: the writes below do not wait, and a later set_inputs() first waits
+  // for the queue so that they are never overwritten while in flight.
+  device_.queue().finish();
+  std::vector<cl_float4>& ks = intrinsics_host_;
+  std::vector<float>& scale = depth_scale_host_;
+  ks.resize(k.size());
+  scale.assign(k.size(), 1.f);
   const auto& fn = graph_.arch.focal_normalization;
   for (size_t i = 0; i < k.size(); ++i) {
     ks[i] = {{float(k[i].fx), float(k[i].fy), float(k[i].cx), float(k[i].cy)}};
     if (fn) scale[i] = float(*fn / k[i].mean_focal());
   }
   cl::CommandQueue& q = device_.queue();
-  // Blocking writes: the host vectors die with this call, and they are tiny.
-  q.enqueueWriteBuffer(intrinsics_, CL_TRUE, 0, ks.size() * sizeof(cl_float4), ks.data());
-  q.enqueueWriteBuffer(depth_scale_, CL_TRUE, 0, scale.size() * sizeof(float), scale.data());
+  q.enqueueWriteBuffer(intrinsics_, CL_FALSE, 0, ks.size() * sizeof(cl_float4), ks.data());
+  q.enqueueWriteBuffer(depth_scale_, CL_FALSE, 0, scale.size() * sizeof(float), scale.data());
   rgb_ = rgb;
   valid_w_ = valid_w;
   valid_h_ = valid_h;

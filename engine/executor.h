@@ -56,6 +56,8 @@ class Executor {
   std::vector<std::vector<int>> clear_before_;
   cl::Buffer intrinsics_, depth_scale_, camconv_scratch_;
   cl::Buffer rgb_;
+  std::vector<cl_float4> intrinsics_host_;  // kept alive until the non-blocking writes finish
+  std::vector<float> depth_scale_host_;
   int valid_w_ = 0, valid_h_ = 0;
   size_t device_bytes_ = 0;
 };

@@ -13,10 +13,12 @@ struct ConvCase {
   int n, cin, cout, h, w, k, stride;
   Activation act;
   bool residual;
+  int pad = -1;  // -1: k / 2
   std::string str() const {
     std::ostringstream o;
     o << "n=" << n << " cin=" << cin << " cout=" << cout << " h=" << h << " w=" << w << " k=" << k
-      << " stride=" << stride << " act=" << activation_name(act) << " residual=" << residual;
+      << " stride=" << stride << " pad=" << (pad < 0 ? k / 2 : pad)
+      << " act=" << activation_name(act) << " residual=" << residual;
     return o.str();
   }
 };
@@ -38,6 +40,8 @@ std::vector<ConvCase> conv_cases(bool plain) {
     c.stride = 1 + int(rng() % 2);
     c.act = static_cast<Activation>(rng() % 4);
     c.residual = !plain && rng() % 2;
+    if (rng() % 3 == 0) c.pad = int(rng() % (c.k / 2 + 2));  // "valid", smaller and larger pads
+    if ((c.h + 2 * std::max(c.pad, 0) < c.k) || (c.w + 2 * std::max(c.pad, 0) < c.k)) c.pad = -1;
     out.push_back(c);
   }
   out.push_back({1, plain ? 3 : 64, 64, 17, 33, 3, 1, Activation::kRelu, !plain});
@@ -48,7 +52,7 @@ std::vector<ConvCase> conv_cases(bool plain) {
 void run_conv_case(const ConvCase& c, bool plain) {
   std::mt19937 rng(1234 + c.cin * 31 + c.cout * 7 + c.h + c.w);
   const ref::Tensor in = random_tensor(rng, c.n, c.cin, c.h, c.w);
-  const int pad = c.k / 2;
+  const int pad = c.pad < 0 ? c.k / 2 : c.pad;
   const int oh = (c.h + 2 * pad - c.k) / c.stride + 1, ow = (c.w + 2 * pad - c.k) / c.stride + 1;
   ConvWeights w;
   w.weight = random_floats(rng, size_t(c.cout) * c.cin * c.k * c.k);
@@ -67,7 +71,7 @@ void run_conv_case(const ConvCase& c, bool plain) {
   const DeviceTensor dout =
       alloc(c.n, c.cout, oh, ow, Layout::kBlocked16, 1, 1, (c.cout + 15) / 16 + 2);
   const PackedConv p = pack_conv(device(), w, c.cin, c.cout, c.k, c.stride, plain,
-                                 identity_channels(c.cin, in_layout));
+                                 identity_channels(c.cin, in_layout), pad);
   enqueue_conv(device(), p, din, dout, c.residual ? &dres : nullptr, c.act, 0.1f);
   expect_close(download(dout, c.cout).data, want.data, 1e-3f, 1e-4f, c.str());
 }

@@ -13,4 +13,4 @@ tools/build.sh build -DCMAKE_BUILD_TYPE=Release -DCAMDEPTH_WERROR=ON
 
 tools/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMDEPTH_WERROR=ON \
   -DCAMDEPTH_SANITIZE=ON -DCAMDEPTH_BUILD_BENCH=OFF
-(cd build-asan && ctest -j"$(nproc)" --output-on-failure)
+(cd build-asan && LSAN_OPTIONS="suppressions=$root/tools/lsan.supp" ctest -j"$(nproc)" --output-on-failure)

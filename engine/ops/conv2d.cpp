@@ -35,14 +35,14 @@ std::vector<float> padded_bias(const ConvWeights& w, int cout) {
 }  // namespace
 
 PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int kernel, int stride,
-                     bool plain_input, const std::vector<int>& input_channels) {
+                     bool plain_input, const std::vector<int>& input_channels, int pad) {
   PackedConv c;
   c.plain_input = plain_input;
   c.cin = cin;
   c.cout = cout;
   c.kernel = kernel;
   c.stride = stride;
-  c.pad = kernel / 2;
+  c.pad = pad < 0 ? kernel / 2 : pad;
   choose_tiling(c);
   const int kk = kernel * kernel, cob = c.out_per_item;
   const int phys = static_cast<int>(input_channels.size());

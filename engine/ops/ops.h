@@ -32,8 +32,9 @@ struct PackedConv {
 
 // input_channels[i]: the logical input channel stored at physical channel i of the input view
 // (blocked: span * 16 entries), or -1 for a zero-padding lane.
+// pad < 0: kernel / 2 ("same" padding for odd kernels).
 PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int kernel, int stride,
-                     bool plain_input, const std::vector<int>& input_channels);
+                     bool plain_input, const std::vector<int>& input_channels, int pad = -1);
 PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
                        const std::vector<int>& input_channels);
 
