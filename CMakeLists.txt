@@ -65,9 +65,22 @@ target_link_libraries(camdepth_engine PUBLIC OpenCL::OpenCL opencv_core opencv_i
 # The C++ bindings use deprecated 1.2 entry points on purpose (PoCL and most GPUs speak 1.2).
 target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
 
+# Data: the renderer and the data set readers (OpenCV only; no libtorch).
+add_library(camdepth_data STATIC
+  data/datasets.cpp
+  data/generic.cpp
+  data/io.cpp
+  data/synth.cpp
+  data/render/raytrace.cpp
+  data/render/scene.cpp
+  data/render/sensor.cpp
+  data/render/texture.cpp)
+target_link_libraries(camdepth_data PUBLIC camdepth_engine opencv_imgcodecs)
+
 # The offline command, and the placeholder model it runs until a trained one ships.
-add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/image_io.cpp)
-target_link_libraries(camdepth PRIVATE camdepth_engine opencv_imgcodecs)
+add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/image_io.cpp
+               tools/camdepth/synth.cpp tools/camdepth/eval.cpp eval/metrics.cpp)
+target_link_libraries(camdepth PRIVATE camdepth_engine camdepth_data opencv_imgcodecs)
 set(CAMDEPTH_RANDOM_MODEL ${CMAKE_BINARY_DIR}/models/camdepth-small-random.safetensors)
 target_compile_definitions(camdepth PRIVATE CAMDEPTH_DEFAULT_MODEL="${CAMDEPTH_RANDOM_MODEL}")
 add_custom_command(

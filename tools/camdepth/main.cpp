@@ -17,6 +17,8 @@
 #include "engine/error.h"
 #include "engine/graph.h"
 #include "engine/model.h"
+#include "tools/camdepth/args.h"
+#include "tools/camdepth/commands.h"
 #include "tools/camdepth/image_io.h"
 
 namespace camdepth::cli {
@@ -29,59 +31,13 @@ const char* kUsage = R"(usage:
                    [--size WxH] [--cache-dir DIR]
   camdepth model init --arch ARCH.json --seed N --out M.safetensors [--f16]
   camdepth model info M.safetensors [--size WxH]
+  camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
+                 [--f MIN,MAX | --hfov MIN,MAX] [--pp JITTER] [--spp N] [--threads N]
+                 [--panorama WIDTH]
+  camdepth eval --model M --data KIND:PATH [--preset nyu|kitti|none] [--min-depth A]
+                [--max-depth B] [--crop none|eigen|garg] [--limit N] [--device D]
+                [--longest-side N] [--json F] [--markdown F]
 )";
-
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// --key value options after the positional arguments.
-struct Args {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
-  std::vector<std::string> flags;
-
-  Args(int argc, char** argv, int first, const std::vector<std::string>& flag_names) {
-    for (int i = first; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a.rfind("--", 0) != 0) {
-        positional.push_back(a);
-        continue;
-      }
-      const std::string key = a.substr(2);
-      if (std::find(flag_names.begin(), flag_names.end(), key) != flag_names.end()) {
-        flags.push_back(key);
-        continue;
-      }
-      if (i + 1 >= argc) throw UsageError("--" + key + " needs a value");
-      options[key] = argv[++i];
-    }
-  }
-  bool has(const std::string& k) const { return options.count(k) > 0; }
-  bool flag(const std::string& k) const {
-    return std::find(flags.begin(), flags.end(), k) != flags.end();
-  }
-  std::string get(const std::string& k, const std::string& fallback = "") const {
-    const auto it = options.find(k);
-    return it == options.end() ? fallback : it->second;
-  }
-  std::string need(const std::string& k) const {
-    if (!has(k)) throw UsageError("--" + k + " is required");
-    return options.at(k);
-  }
-  double number(const std::string& k) const {
-    const std::string v = need(k);
-    char* end = nullptr;
-    const double d = std::strtod(v.c_str(), &end);
-    if (end == v.c_str() || *end != '\0') throw UsageError("--" + k + " is not a number: " + v);
-    return d;
-  }
-  void only(const std::vector<std::string>& allowed) const {
-    for (const auto& [k, v] : options)
-      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
-        throw UsageError("unknown option --" + k);
-  }
-};
 
 std::pair<int, int> parse_size(const std::string& s) {
   int w = 0, h = 0;
@@ -192,6 +148,8 @@ int run(int argc, char** argv) {
     return devices();
   }
   if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
+  if (cmd == "synth") return synth(Args(argc, argv, 2, {}));
+  if (cmd == "eval") return eval(Args(argc, argv, 2, {}));
   if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "init")
     return model_init(Args(argc, argv, 3, {"f16"}));
   if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "info")

@@ -1,0 +1,290 @@
+#include "data/render/raytrace.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "data/render/texture.h"
+
+namespace camdepth::render {
+namespace {
+
+constexpr double kEps = 1e-6;
+
+// Slab test of an axis-aligned box: entry/exit distances and the axes hit.
+bool slabs(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1,
+           int& a0, int& a1) {
+  t0 = -1e30;
+  t1 = 1e30;
+  for (int a = 0; a < 3; ++a) {
+    const double inv = 1.0 / (std::abs(d[a]) > 1e-15 ? d[a] : 1e-15);
+    double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    if (ta > t0) t0 = ta, a0 = a;
+    if (tb < t1) t1 = tb, a1 = a;
+  }
+  return t0 <= t1;
+}
+
+Vec3 axis(int a, double sign) {
+  return {a == 0 ? sign : 0.0, a == 1 ? sign : 0.0, a == 2 ? sign : 0.0};
+}
+
+Vec3 rotate_y(const Vec3& v, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z};
+}
+
+// Nearest hit of one shape after t_min, in world terms.
+void hit_shape(const Shape& sh, const Vec3& o, const Vec3& d, Hit& best) {
+  if (sh.kind == ShapeKind::kSphere) {
+    const Vec3 oc = o - sh.center;
+    const double b = dot(oc, d), c = dot(oc, oc) - sh.half.x * sh.half.x, disc = b * b - c;
+    if (disc < 0) return;
+    const double t = -b - std::sqrt(disc);
+    if (t > kEps && (best.t < 0 || t < best.t)) {
+      best.t = t;
+      best.normal = normalize(o + d * t - sh.center);
+      best.material = sh.material;
+    }
+    return;
+  }
+  if (sh.kind == ShapeKind::kCylinder) {  // vertical, capped
+    const double r = sh.half.x, hh = sh.half.y;
+    const double ox = o.x - sh.center.x, oz = o.z - sh.center.z;
+    const double a = d.x * d.x + d.z * d.z, b = ox * d.x + oz * d.z, c = ox * ox + oz * oz - r * r;
+    if (a > 1e-12) {
+      const double disc = b * b - a * c;
+      if (disc >= 0) {
+        const double t = (-b - std::sqrt(disc)) / a;
+        const double y = o.y + d.y * t - sh.center.y;
+        if (t > kEps && std::abs(y) <= hh && (best.t < 0 || t < best.t)) {
+          best.t = t;
+          best.normal = normalize(Vec3{ox + d.x * t, 0, oz + d.z * t});
+          best.material = sh.material;
+        }
+      }
+    }
+    for (double side : {-1.0, 1.0}) {
+      if (std::abs(d.y) < 1e-12) break;
+      const double t = (sh.center.y + side * hh - o.y) / d.y;
+      const double px = ox + d.x * t, pz = oz + d.z * t;
+      if (t > kEps && px * px + pz * pz <= r * r && (best.t < 0 || t < best.t)) {
+        best.t = t;
+        best.normal = {0, side, 0};
+        best.material = sh.material;
+      }
+    }
+    return;
+  }
+  // Box rotated by yaw: trace in its local frame.
+  const Vec3 lo_ = rotate_y(o - sh.center, -sh.yaw), ld = rotate_y(d, -sh.yaw);
+  double t0, t1;
+  int a0 = 0, a1 = 0;
+  if (!slabs(lo_, ld, sh.half * -1.0, sh.half, t0, t1, a0, a1) || t0 <= kEps) return;
+  if (best.t < 0 || t0 < best.t) {
+    best.t = t0;
+    best.normal = rotate_y(axis(a0, ld[a0] > 0 ? -1 : 1), sh.yaw);
+    best.material = sh.material;
+  }
+}
+
+// Exit of the room (a union of boxes) for a ray starting inside it: merge the boxes' inside
+// intervals into the chain that contains t = 0.
+void hit_room(const Scene& s, const Vec3& o, const Vec3& d, Hit& best) {
+  double reach = 0;
+  int exit_axis = -1, exit_box = -1;
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (size_t b = 0; b < s.room.size(); ++b) {
+      double t0, t1;
+      int a0 = 0, a1 = 0;
+      if (!slabs(o, d, s.room[b].lo, s.room[b].hi, t0, t1, a0, a1)) continue;
+      if (t0 <= reach + 1e-9 && t1 > reach + 1e-9) {
+        reach = t1;
+        exit_axis = a1;
+        exit_box = int(b);
+        grew = true;
+      }
+    }
+  }
+  if (exit_box < 0 || reach <= kEps || (best.t >= 0 && best.t < reach)) return;
+  best.t = reach;
+  best.normal = axis(exit_axis, d[exit_axis] > 0 ? -1 : 1);
+  best.material =
+      exit_axis == 1 ? (d.y < 0 ? s.floor_material : s.ceiling_material) : s.wall_material;
+}
+
+}  // namespace
+
+Hit trace(const Scene& s, const Vec3& o, const Vec3& d) {
+  Hit best;
+  hit_room(s, o, d, best);
+  for (const Shape& sh : s.shapes) hit_shape(sh, o, d, best);
+  if (best.t > 0) best.position = o + d * best.t;
+  return best;
+}
+
+bool inside_room(const Scene& s, const Vec3& p, double m) {
+  for (const Box& b : s.room)
+    if (p.x > b.lo.x + m && p.x < b.hi.x - m && p.y > b.lo.y + m && p.y < b.hi.y - m &&
+        p.z > b.lo.z + m && p.z < b.hi.z - m)
+      return true;
+  return false;
+}
+
+bool inside_any_shape(const Scene& s, const Vec3& p, double m) {
+  for (const Shape& sh : s.shapes) {
+    const Vec3 q = rotate_y(p - sh.center, -sh.yaw);
+    if (sh.kind == ShapeKind::kSphere && length(q) < sh.half.x + m) return true;
+    if (sh.kind == ShapeKind::kCylinder && std::hypot(q.x, q.z) < sh.half.x + m &&
+        std::abs(q.y) < sh.half.y + m)
+      return true;
+    if (sh.kind == ShapeKind::kBox && std::abs(q.x) < sh.half.x + m &&
+        std::abs(q.y) < sh.half.y + m && std::abs(q.z) < sh.half.z + m)
+      return true;
+  }
+  return false;
+}
+
+Vec3 shade(const Scene& s, const Hit& hit, const Vec3& dir) {
+  const Material& m = s.materials[hit.material];
+  const Vec3 albedo = texture(m, hit.position, hit.normal);
+  Vec3 out = albedo * s.ambient;
+  const Vec3 p = hit.position + hit.normal * 1e-4;
+  for (const Light& l : s.lights) {
+    const Vec3 to = l.position - p;
+    const double dist = length(to);
+    const Vec3 ld = to * (1.0 / dist);
+    const double ndl = dot(hit.normal, ld);
+    if (ndl <= 0) continue;
+    const Hit blocker = trace(s, p, ld);
+    if (blocker.t > 0 && blocker.t < dist - 1e-3) continue;  // in shadow
+    const double falloff = 1.0 / (dist * dist + 0.3);
+    const Vec3 h = normalize(ld - dir);
+    const double spec = m.specular * std::pow(std::max(0.0, dot(hit.normal, h)), m.shininess);
+    out = out + l.colour * ((albedo * ndl + Vec3{spec, spec, spec}) * falloff);
+  }
+  return out;
+}
+
+Vec3 camera_to_world(const Pose& p, const Vec3& c) {
+  // Camera y points down; world y up. Roll about z, pitch about x, then yaw about y.
+  Vec3 v{c.x, -c.y, c.z};
+  const double cr = std::cos(p.roll), sr = std::sin(p.roll);
+  v = {cr * v.x - sr * v.y, sr * v.x + cr * v.y, v.z};
+  const double cp = std::cos(p.pitch), sp = std::sin(p.pitch);
+  v = {v.x, cp * v.y + sp * v.z, -sp * v.y + cp * v.z};
+  return rotate_y(v, p.yaw);
+}
+
+Vec3 world_to_camera(const Pose& p, const Vec3& w) {
+  Vec3 v = rotate_y(w, -p.yaw);
+  const double cp = std::cos(p.pitch), sp = std::sin(p.pitch);
+  v = {v.x, cp * v.y - sp * v.z, sp * v.y + cp * v.z};
+  const double cr = std::cos(p.roll), sr = std::sin(p.roll);
+  v = {cr * v.x + sr * v.y, -sr * v.x + cr * v.y, v.z};
+  return {v.x, -v.y, v.z};
+}
+
+Vec3 camera_ray(const CameraView& cam, double u, double v, double* z_per_t) {
+  const Vec3 c{(u - cam.k.cx) / cam.k.fx, (v - cam.k.cy) / cam.k.fy, 1.0};
+  const double len = length(c);
+  if (z_per_t) *z_per_t = 1.0 / len;
+  return camera_to_world(cam.pose, c * (1.0 / len));
+}
+
+namespace {
+
+template <typename F>
+void parallel_rows(int rows, int threads, F&& f) {
+  const int n = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  for (int t = 0; t < n; ++t)
+    pool.emplace_back([&, t] {
+      for (int y = t; y < rows; y += n) f(y);
+    });
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace
+
+Rendered render_view(const Scene& s, const CameraView& cam, const RenderOptions& o) {
+  Rendered r;
+  r.radiance.create(cam.height, cam.width, CV_32FC3);
+  r.depth.create(cam.height, cam.width, CV_32F);
+  r.normals.create(cam.height, cam.width, CV_32FC3);
+  const int n = std::max(1, o.samples_per_axis);
+  parallel_rows(cam.height, o.threads, [&](int v) {
+    for (int u = 0; u < cam.width; ++u) {
+      double zpt;
+      const Vec3 centre = camera_ray(cam, u + 0.5, v + 0.5, &zpt);
+      const Hit h = trace(s, cam.pose.position, centre);
+      const double z = h.t > 0 ? h.t * zpt : 0;
+      r.depth.at<float>(v, u) = (z > 0 && z < o.max_depth) ? float(z) : 0.f;
+      const Vec3 nc = h.t > 0 ? world_to_camera(cam.pose, h.normal) : Vec3{};
+      r.normals.at<cv::Vec3f>(v, u) = {float(nc.x), float(nc.y), float(nc.z)};
+      Vec3 sum;
+      for (int sy = 0; sy < n; ++sy)
+        for (int sx = 0; sx < n; ++sx) {
+          const Vec3 d = camera_ray(cam, u + (sx + 0.5) / n, v + (sy + 0.5) / n, nullptr);
+          const Hit hs = (n == 1) ? h : trace(s, cam.pose.position, d);
+          if (hs.t > 0) sum = sum + shade(s, hs, d);
+        }
+      sum = sum * (1.0 / (n * n));
+      r.radiance.at<cv::Vec3f>(v, u) = {float(sum.x), float(sum.y), float(sum.z)};
+    }
+  });
+  return r;
+}
+
+Panorama render_panorama(const Scene& s, const Vec3& position, int width, const RenderOptions& o) {
+  const int height = width / 2;
+  Panorama p;
+  p.radiance.create(height, width, CV_32FC3);
+  p.distance.create(height, width, CV_32F);
+  parallel_rows(height, o.threads, [&](int v) {
+    const double lat = M_PI / 2 - (v + 0.5) / height * M_PI;
+    for (int u = 0; u < width; ++u) {
+      const double lon = (u + 0.5) / width * 2 * M_PI - M_PI;
+      const Vec3 d{std::cos(lat) * std::sin(lon), std::sin(lat), std::cos(lat) * std::cos(lon)};
+      const Hit h = trace(s, position, d);
+      p.distance.at<float>(v, u) = h.t > 0 && h.t < o.max_depth ? float(h.t) : 0.f;
+      const Vec3 c = h.t > 0 ? shade(s, h, d) : Vec3{};
+      p.radiance.at<cv::Vec3f>(v, u) = {float(c.x), float(c.y), float(c.z)};
+    }
+  });
+  return p;
+}
+
+PerspectiveSample sample_perspective(const Panorama& pano, int width, int height,
+                                     const Intrinsics& k, double yaw, double pitch, double roll) {
+  CameraView cam;
+  cam.width = width;
+  cam.height = height;
+  cam.k = k;
+  cam.pose.yaw = yaw;
+  cam.pose.pitch = pitch;
+  cam.pose.roll = roll;
+  cv::Mat mapx(height, width, CV_32F), mapy(height, width, CV_32F), zscale(height, width, CV_32F);
+  const int pw = pano.distance.cols, ph = pano.distance.rows;
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      double zpt;
+      const Vec3 d = camera_ray(cam, u + 0.5, v + 0.5, &zpt);
+      const double lon = std::atan2(d.x, d.z), lat = std::asin(std::clamp(d.y, -1.0, 1.0));
+      mapx.at<float>(v, u) = float((lon + M_PI) / (2 * M_PI) * pw - 0.5);
+      mapy.at<float>(v, u) = float((M_PI / 2 - lat) / M_PI * ph - 0.5);
+      zscale.at<float>(v, u) = float(zpt);
+    }
+  PerspectiveSample out;
+  cv::remap(pano.radiance, out.rgb, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_WRAP);
+  // Nearest for distance: interpolating across a depth edge would invent surfaces.
+  cv::Mat dist;
+  cv::remap(pano.distance, dist, mapx, mapy, cv::INTER_NEAREST, cv::BORDER_WRAP);
+  out.depth = dist.mul(zscale);
+  return out;
+}
+
+}  // namespace camdepth::render

@@ -1,0 +1,74 @@
+#pragma once
+// Procedural indoor scenes, independent of any camera: rooms (a box, an L-shape or a
+// corridor, as unions of boxes seen from inside), furniture built from boxes, cylinders and
+// spheres with real-world sizes, procedural materials and point lights. World frame: x right,
+// y up, z forward, metres.
+#include <array>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace camdepth::render {
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  Vec3 operator+(const Vec3& o) const { return {x + o.x, y + o.y, z + o.z}; }
+  Vec3 operator-(const Vec3& o) const { return {x - o.x, y - o.y, z - o.z}; }
+  Vec3 operator*(double s) const { return {x * s, y * s, z * s}; }
+  Vec3 operator*(const Vec3& o) const { return {x * o.x, y * o.y, z * o.z}; }
+  double operator[](int a) const { return a == 0 ? x : a == 1 ? y : z; }
+};
+double dot(const Vec3& a, const Vec3& b);
+Vec3 normalize(const Vec3& v);
+double length(const Vec3& v);
+
+enum class Pattern { kSolid, kChecker, kStripes, kTiles, kNoise, kWood };
+
+struct Material {
+  Vec3 base, second;  // linear RGB albedo
+  Pattern pattern = Pattern::kSolid;
+  double scale = 0.5;  // metres per pattern period
+  double specular = 0.05, shininess = 20;
+};
+
+enum class ShapeKind { kBox, kCylinder, kSphere };
+
+struct Shape {
+  ShapeKind kind = ShapeKind::kBox;
+  Vec3 center;
+  Vec3 half;       // box: half extents; cylinder: (radius, half height, -); sphere: (radius, -, -)
+  double yaw = 0;  // rotation about the vertical axis (boxes)
+  int material = 0;
+};
+
+struct Light {
+  Vec3 position;
+  Vec3 colour;  // linear RGB power (intensity at 1 m)
+};
+
+struct Box {
+  Vec3 lo, hi;
+};
+
+struct Scene {
+  std::vector<Box> room;  // interior is the union of these boxes
+  int floor_material = 0, ceiling_material = 1, wall_material = 2;
+  std::vector<Material> materials;
+  std::vector<Shape> shapes;
+  std::vector<Light> lights;
+  Vec3 ambient;
+};
+
+Scene generate_scene(uint64_t seed);
+
+// Camera pose: position, and yaw / pitch / roll in radians (pitch > 0 looks up).
+struct Pose {
+  Vec3 position;
+  double yaw = 0, pitch = 0, roll = 0;
+};
+
+// A plausible hand-held or robot-mounted viewpoint: inside the room, outside furniture,
+// 0.4-2 m high, not staring into a wall at arm's length.
+Pose sample_pose(const Scene& s, std::mt19937_64& rng);
+
+}  // namespace camdepth::render

@@ -1,0 +1,49 @@
+#include "data/render/sensor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace camdepth::render {
+
+SensorEffects random_sensor(std::mt19937_64& rng) {
+  auto u = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  SensorEffects e;
+  e.exposure = std::exp(u(std::log(0.5), std::log(1.8)));
+  e.white_balance = {u(0.88, 1.12), 1.0, u(0.88, 1.12)};
+  e.gamma = u(1.8, 2.6);
+  e.blur_sigma = u(0, 1) < 0.5 ? u(0.3, 1.2) : 0;
+  e.read_noise = u(0, 0.02);
+  e.shot_noise = u(0, 0.04);
+  return e;
+}
+
+cv::Mat apply_sensor(const cv::Mat& radiance, const SensorEffects& e, std::mt19937_64& rng) {
+  // Auto-exposure: the 90th percentile of luminance maps to 0.8 before the exposure error.
+  cv::Mat lum;
+  cv::cvtColor(radiance, lum, cv::COLOR_RGB2GRAY);
+  std::vector<float> v(lum.begin<float>(), lum.end<float>());
+  std::nth_element(v.begin(), v.begin() + v.size() * 9 / 10, v.end());
+  const double p90 = std::max(1e-6, double(v[v.size() * 9 / 10]));
+  cv::Mat img = radiance * (0.8 / p90 * e.exposure);
+  std::vector<cv::Mat> ch;
+  cv::split(img, ch);
+  for (int c = 0; c < 3; ++c) ch[c] *= e.white_balance[c];
+  cv::merge(ch, img);
+  if (e.blur_sigma > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), e.blur_sigma);
+  cv::min(cv::max(img, 0.0), 1.0, img);
+  cv::pow(img, 1.0 / e.gamma, img);
+  std::normal_distribution<float> g(0.f, 1.f);
+  for (auto it = img.begin<cv::Vec3f>(); it != img.end<cv::Vec3f>(); ++it)
+    for (int c = 0; c < 3; ++c) {
+      const float s = (*it)[c];
+      (*it)[c] = s + float(e.read_noise) * g(rng) + float(e.shot_noise * std::sqrt(s)) * g(rng);
+    }
+  cv::Mat out;
+  img.convertTo(out, CV_8UC3, 255.0);
+  return out;
+}
+
+}  // namespace camdepth::render

@@ -1,0 +1,56 @@
+#pragma once
+// Rendered RGB-D samples: the same scene through any camera. Deterministic for a seed.
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "data/render/raytrace.h"
+#include "data/sample.h"
+
+namespace camdepth::data {
+
+// A distribution of cameras: sensor sizes, focal lengths (or horizontal fields of view) and
+// principal-point offsets.
+struct CameraDistribution {
+  std::vector<cv::Size> sizes{{256, 192}};
+  double f_min = 0, f_max = 0;           // pixels; used when > 0
+  double hfov_min = 40, hfov_max = 100;  // degrees; used when f_min == 0
+  double principal_jitter = 0;           // principal point offset, fraction of the size
+};
+
+struct Camera {
+  cv::Size size;
+  Intrinsics k;
+};
+
+Camera sample_camera(const CameraDistribution& d, std::mt19937_64& rng);
+Camera sample_camera(const CameraDistribution& d, cv::Size size, std::mt19937_64& rng);
+
+struct SynthOptions {
+  render::RenderOptions render;
+  bool sensor_effects = true;
+};
+
+struct SynthView {
+  Sample sample;
+  cv::Mat normals;  // camera frame
+};
+
+// View `view` of scene `scene_seed` through `camera`; the pose and the sensor come from
+// (scene_seed, view), so the same scene and view through two cameras share the viewpoint.
+SynthView render_sample(uint64_t scene_seed, int view, const Camera& camera, const SynthOptions& o);
+
+// The panorama path: a panorama of the scene at the view's viewpoint, sampled to `camera`.
+SynthView render_panorama_sample(uint64_t scene_seed, int view, const Camera& camera,
+                                 int panorama_width, const SynthOptions& o);
+
+// Parses "256x192,192x256".
+std::vector<cv::Size> parse_sizes(const std::string& s);
+
+// On-the-fly renderer as a data set: sample i is scene i / views, view i % views, through a
+// camera drawn from `cameras` with seed (seed, i).
+std::unique_ptr<Dataset> open_synth(uint64_t seed, size_t scenes, int views,
+                                    const CameraDistribution& cameras, const SynthOptions& o);
+
+}  // namespace camdepth::data

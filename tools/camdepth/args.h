@@ -1,0 +1,65 @@
+#pragma once
+// Command-line arguments of the camdepth command: positional arguments, then --key value
+// options and --flags. Errors are UsageError (exit code 2).
+#include <algorithm>
+#include <cstdlib>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace camdepth::cli {
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// --key value options after the positional arguments.
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  std::vector<std::string> flags;
+
+  Args(int argc, char** argv, int first, const std::vector<std::string>& flag_names) {
+    for (int i = first; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a.rfind("--", 0) != 0) {
+        positional.push_back(a);
+        continue;
+      }
+      const std::string key = a.substr(2);
+      if (std::find(flag_names.begin(), flag_names.end(), key) != flag_names.end()) {
+        flags.push_back(key);
+        continue;
+      }
+      if (i + 1 >= argc) throw UsageError("--" + key + " needs a value");
+      options[key] = argv[++i];
+    }
+  }
+  bool has(const std::string& k) const { return options.count(k) > 0; }
+  bool flag(const std::string& k) const {
+    return std::find(flags.begin(), flags.end(), k) != flags.end();
+  }
+  std::string get(const std::string& k, const std::string& fallback = "") const {
+    const auto it = options.find(k);
+    return it == options.end() ? fallback : it->second;
+  }
+  std::string need(const std::string& k) const {
+    if (!has(k)) throw UsageError("--" + k + " is required");
+    return options.at(k);
+  }
+  double number(const std::string& k) const {
+    const std::string v = need(k);
+    char* end = nullptr;
+    const double d = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end != '\0') throw UsageError("--" + k + " is not a number: " + v);
+    return d;
+  }
+  void only(const std::vector<std::string>& allowed) const {
+    for (const auto& [k, v] : options)
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+        throw UsageError("unknown option --" + k);
+  }
+};
+
+}  // namespace camdepth::cli

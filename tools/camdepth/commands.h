@@ -1,0 +1,10 @@
+#pragma once
+// Subcommands of camdepth that live in their own files.
+#include "tools/camdepth/args.h"
+
+namespace camdepth::cli {
+
+int synth(const Args& a);  // camdepth synth
+int eval(const Args& a);   // camdepth eval
+
+}  // namespace camdepth::cli

@@ -1,0 +1,69 @@
+// camdepth eval: a model through the engine over data sets, with the usual depth metrics.
+#include <fstream>
+#include <iostream>
+
+#include "data/sample.h"
+#include "engine/engine.h"
+#include "eval/metrics.h"
+#include "tools/camdepth/commands.h"
+
+namespace camdepth::cli {
+
+int eval(const Args& a) {
+  a.only({"model", "data", "preset", "min-depth", "max-depth", "crop", "limit", "device",
+          "longest-side", "json", "markdown", "cache-dir"});
+  if (!a.positional.empty()) throw UsageError("eval takes no positional arguments");
+  eval::Protocol p = eval::preset(a.get("preset", "none"));
+  if (a.has("min-depth")) p.min_depth = a.number("min-depth");
+  if (a.has("max-depth")) p.max_depth = a.number("max-depth");
+  if (!(p.min_depth > 0) || !(p.max_depth > p.min_depth))
+    throw UsageError("need 0 < min-depth < max-depth");
+  if (a.has("crop")) {
+    const std::string c = a.get("crop");
+    if (c == "none")
+      p.crop = eval::Protocol::Crop::kNone;
+    else if (c == "eigen")
+      p.crop = eval::Protocol::Crop::kEigen;
+    else if (c == "garg")
+      p.crop = eval::Protocol::Crop::kGarg;
+    else
+      throw UsageError("--crop is none, eigen or garg");
+  }
+  const size_t limit = a.has("limit") ? size_t(a.number("limit")) : SIZE_MAX;
+  EngineOptions opt;
+  opt.device = a.get("device");
+  opt.cache_dir = a.get("cache-dir");
+  if (a.has("longest-side")) opt.resolution.longest_side = int(a.number("longest-side"));
+  const auto engine = Engine::create(a.need("model"), opt);
+  const auto ds = data::open_dataset(a.need("data"));
+  eval::Accumulator acc;
+  const size_t n = std::min(limit, ds->size());
+  for (size_t i = 0; i < n; ++i) {
+    const data::Sample s = ds->get(i);
+    const Prediction pr = engine->predict(s.rgb, s.k);
+    cv::Mat depth;
+    cv::max(pr.inverse_depth, 1e-6, depth);
+    depth = 1.0 / depth;
+    eval::Metrics m;
+    if (eval::image_metrics(depth, s.depth, p, m)) acc.add(s.camera, m);
+    std::cerr << "\r" << i + 1 << "/" << n << std::flush;
+  }
+  std::cerr << "\n";
+  if (acc.overall().images == 0) {
+    std::cerr << "camdepth: no image had valid ground truth in the evaluated range\n";
+    return 1;
+  }
+  nlohmann::json j = {{"model", engine->info().model_id},
+                      {"data", ds->description()},
+                      {"protocol", {{"min_depth", p.min_depth}, {"max_depth", p.max_depth}}},
+                      {"overall", eval::to_json(acc.overall())}};
+  for (const auto& [g, s] : acc.groups())
+    j["cameras"][g] = eval::to_json(eval::Accumulator::mean(s));
+  const std::string md = eval::markdown_table(acc);
+  std::cout << md;
+  if (a.has("json")) std::ofstream(a.get("json")) << j.dump(2) << "\n";
+  if (a.has("markdown")) std::ofstream(a.get("markdown")) << md;
+  return 0;
+}
+
+}  // namespace camdepth::cli

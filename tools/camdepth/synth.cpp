@@ -1,0 +1,67 @@
+// camdepth synth: renders RGB-D views of procedural scenes into the generic layout.
+#include "data/synth.h"
+
+#include <chrono>
+#include <iostream>
+
+#include "data/generic.h"
+#include "tools/camdepth/commands.h"
+
+namespace camdepth::cli {
+
+int synth(const Args& a) {
+  a.only(
+      {"out", "scenes", "views", "seed", "sizes", "f", "hfov", "pp", "spp", "threads", "panorama"});
+  const std::string out = a.need("out");
+  const int scenes = static_cast<int>(a.has("scenes") ? a.number("scenes") : 10);
+  const int views = static_cast<int>(a.has("views") ? a.number("views") : 4);
+  const double seed = a.has("seed") ? a.number("seed") : 1;
+  if (scenes <= 0 || views <= 0 || seed < 0) throw UsageError("--scenes, --views > 0, --seed >= 0");
+  data::CameraDistribution cams;
+  if (a.has("sizes")) cams.sizes = data::parse_sizes(a.get("sizes"));
+  auto range = [&](const std::string& key, double& lo, double& hi) {
+    if (!a.has(key)) return;
+    const std::string v = a.get(key);
+    const size_t c = v.find(',');
+    try {
+      lo = std::stod(v.substr(0, c));
+      hi = c == std::string::npos ? lo : std::stod(v.substr(c + 1));
+    } catch (const std::exception&) {
+      throw UsageError("--" + key + " takes MIN,MAX: " + v);
+    }
+    if (!(lo > 0) || hi < lo) throw UsageError("--" + key + " takes 0 < MIN <= MAX: " + v);
+  };
+  range("f", cams.f_min, cams.f_max);
+  range("hfov", cams.hfov_min, cams.hfov_max);
+  if (cams.hfov_max >= 179) throw UsageError("--hfov must stay below 179 degrees");
+  if (a.has("pp")) cams.principal_jitter = a.number("pp");
+  data::SynthOptions o;
+  if (a.has("spp")) o.render.samples_per_axis = static_cast<int>(a.number("spp"));
+  if (a.has("threads")) o.render.threads = static_cast<int>(a.number("threads"));
+  const int panorama = a.has("panorama") ? static_cast<int>(a.number("panorama")) : 0;
+  if (o.render.samples_per_axis < 1 || o.render.samples_per_axis > 8)
+    throw UsageError("--spp is 1..8");
+  if (panorama != 0 && panorama < 64) throw UsageError("--panorama width must be >= 64");
+
+  const auto start = std::chrono::steady_clock::now();
+  int count = 0;
+  for (int s = 0; s < scenes; ++s)
+    for (int v = 0; v < views; ++v) {
+      std::seed_seq seq{uint32_t(seed), uint32_t(s), uint32_t(v), 3u};
+      std::mt19937_64 rng(seq);
+      const data::Camera cam = data::sample_camera(cams, rng);
+      const uint64_t scene_seed = uint64_t(seed) * 1000003 + uint64_t(s);
+      const data::SynthView view =
+          panorama > 0 ? data::render_panorama_sample(scene_seed, v, cam, panorama, o)
+                       : data::render_sample(scene_seed, v, cam, o);
+      data::write_generic(out, view.sample, view.normals, {});
+      ++count;
+    }
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "rendered " << count << " views into " << out << " in " << secs << " s ("
+            << count / secs << " images/s)\n";
+  return 0;
+}
+
+}  // namespace camdepth::cli
