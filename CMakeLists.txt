@@ -67,6 +67,7 @@ target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
 
 # Data: the renderer and the data set readers (OpenCV only; no libtorch).
 add_library(camdepth_data STATIC
+  data/augment.cpp
   data/datasets.cpp
   data/generic.cpp
   data/io.cpp
@@ -92,6 +93,17 @@ add_custom_command(
   COMMENT "Writing a randomly initialized small model"
   VERBATIM)
 add_custom_target(random_model ALL DEPENDS ${CAMDEPTH_RANDOM_MODEL})
+
+# Training (libtorch; never linked by the engine, the commands or the daemon).
+find_package(Torch QUIET)
+if(Torch_FOUND)
+  add_library(camdepth_train STATIC train/torch_net.cpp train/losses.cpp train/trainer.cpp)
+  target_link_libraries(camdepth_train PUBLIC camdepth_data ${TORCH_LIBRARIES})
+  add_executable(camdepth-train train/main.cpp)
+  target_link_libraries(camdepth-train PRIVATE camdepth_train)
+else()
+  message(WARNING "libtorch not found: camdepth-train and its tests are not built")
+endif()
 
 if(CAMDEPTH_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,6 @@
 #pragma once
 // One RGB-D training or evaluation sample, whatever it came from (renderer or a data set).
+#include <map>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -37,5 +38,10 @@ cv::Mat valid_mask(const cv::Mat& depth);
 //   2d3ds:DIR?views=N&f=F&size=WxH   2D-3D-S panoramas sampled to perspective views
 // Throws Error(kInvalidArgument / kIo) with a message naming the problem.
 std::unique_ptr<Dataset> open_dataset(const std::string& spec);
+
+struct CameraDistribution;
+// The camera options of a spec (sizes=, f=, hfov=, pp=) as a distribution.
+CameraDistribution camera_options(const std::map<std::string, std::string>& options,
+                                  const std::string& spec);
 
 }  // namespace camdepth::data

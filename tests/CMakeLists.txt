@@ -11,6 +11,22 @@ foreach(t ops camconv network model_file architecture geometry device)
   gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+add_executable(test_data test_data.cpp ${CMAKE_SOURCE_DIR}/eval/metrics.cpp)
+target_link_libraries(test_data PRIVATE camdepth_data GTest::gtest_main)
+gtest_discover_tests(test_data DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+if(TARGET camdepth_train)
+  add_executable(test_train test_train.cpp)
+  target_link_libraries(test_train PRIVATE camdepth_testutil camdepth_train GTest::gtest_main)
+  target_compile_definitions(test_train PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(test_train DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+  add_test(NAME cli_train
+           COMMAND ${CMAKE_COMMAND} -DCAMDEPTH=$<TARGET_FILE:camdepth> -DTRAIN=$<TARGET_FILE:camdepth-train>
+                   -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_train
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.cmake)
+  set_tests_properties(cli_train PROPERTIES TIMEOUT 900)
+endif()
+
 # The command itself, as a user runs it.
 add_test(NAME cli_predict
          COMMAND ${CMAKE_COMMAND} -DCAMDEPTH=$<TARGET_FILE:camdepth>

@@ -2,6 +2,7 @@
 // Command-line arguments of the camdepth command: positional arguments, then --key value
 // options and --flags. Errors are UsageError (exit code 2).
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <stdexcept>
@@ -17,7 +18,8 @@ struct UsageError : std::runtime_error {
 // --key value options after the positional arguments.
 struct Args {
   std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
+  std::map<std::string, std::string> options;                // the last value of each option
+  std::map<std::string, std::vector<std::string>> repeated;  // every value, in order
   std::vector<std::string> flags;
 
   Args(int argc, char** argv, int first, const std::vector<std::string>& flag_names) {
@@ -34,6 +36,7 @@ struct Args {
       }
       if (i + 1 >= argc) throw UsageError("--" + key + " needs a value");
       options[key] = argv[++i];
+      repeated[key].push_back(options[key]);
     }
   }
   bool has(const std::string& k) const { return options.count(k) > 0; }
@@ -48,12 +51,24 @@ struct Args {
     if (!has(k)) throw UsageError("--" + k + " is required");
     return options.at(k);
   }
+  std::vector<std::string> all(const std::string& k) const {
+    const auto it = repeated.find(k);
+    return it == repeated.end() ? std::vector<std::string>{} : it->second;
+  }
   double number(const std::string& k) const {
     const std::string v = need(k);
     char* end = nullptr;
     const double d = std::strtod(v.c_str(), &end);
-    if (end == v.c_str() || *end != '\0') throw UsageError("--" + k + " is not a number: " + v);
+    if (end == v.c_str() || *end != '\0' || !std::isfinite(d))
+      throw UsageError("--" + k + " is not a finite number: " + v);
     return d;
+  }
+  int integer(const std::string& k, int lo, int hi) const {
+    const double d = number(k);
+    if (d != std::floor(d) || d < lo || d > hi)
+      throw UsageError("--" + k + " must be an integer in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "]");
+    return static_cast<int>(d);
   }
   void only(const std::vector<std::string>& allowed) const {
     for (const auto& [k, v] : options)

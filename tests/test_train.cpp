@@ -1,0 +1,235 @@
+// The trainer: libtorch and the OpenCL engine agree on the same weights (small and
+// ResNet-50), the losses behave, training lowers the loss, a killed run resumes exactly, and
+// torchvision encoder weights load.
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "data/synth.h"
+#include "engine/error.h"
+#include "engine/executor.h"
+#include "engine/reference_ops.h"
+#include "tests/testutil.h"
+#include "train/losses.h"
+#include "train/torch_net.h"
+#include "train/trainer.h"
+
+namespace camdepth::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+Architecture load_arch(const std::string& name) {
+  std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/" + name + ".json");
+  return Architecture::from_json(nlohmann::json::parse(in));
+}
+
+std::vector<float> values(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().contiguous();
+  return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
+}
+
+float max_abs(const std::vector<float>& v) {
+  float m = 0;
+  for (float x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+// The engine's outputs and libtorch's for one model and input, compared at 1e-4 of scale.
+void expect_parity(const Model& model, int n, int h, int w, const std::string& what) {
+  torch::manual_seed(3);
+  const int vw = w - 5, vh = h - 3;
+  const torch::Tensor rgb = torch::randint(0, 256, {n, vh, vw, 3}).to(torch::kUInt8);
+  std::vector<Intrinsics> k;
+  for (int i = 0; i < n; ++i) k.push_back({50.0 + 30 * i, 55.0 + 20 * i, vw * 0.45 + i, vh * 0.55});
+  const Graph g = build_graph(model.arch, n, h, w);
+
+  train::TorchNet net(model);
+  net.train(false);
+  torch::NoGradGuard no_grad;
+  const auto outs = net.forward(g, rgb, k);
+
+  const PackedWeights packed = pack_weights(device(), g, model.folded());
+  Executor ex(device(), g, packed);
+  cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, size_t(rgb.numel()),
+                  rgb.data_ptr<uint8_t>());
+  ex.enqueue(drgb, vw, vh, k);
+  device().queue().finish();
+  const ref::Tensor depth = download(ex.tensor(g.depth_output), 2);
+  const ref::Tensor normals = download(ex.tensor(g.normals_output), 5);
+  const std::vector<float> xi_t = values(outs[g.depth_output].narrow(1, 0, 1));
+  std::vector<float> xi_e, conf_e, n_e;
+  for (int i = 0; i < n; ++i)
+    for (int y = 0; y < depth.h; ++y)
+      for (int x = 0; x < depth.w; ++x) xi_e.push_back(depth.at(i, 0, y, x));
+  for (int i = 0; i < n; ++i)
+    for (int y = 0; y < depth.h; ++y)
+      for (int x = 0; x < depth.w; ++x) conf_e.push_back(depth.at(i, 1, y, x));
+  for (int i = 0; i < n; ++i)
+    for (int c = 2; c < 5; ++c)
+      for (int y = 0; y < normals.h; ++y)
+        for (int x = 0; x < normals.w; ++x) n_e.push_back(normals.at(i, c, y, x));
+  ASSERT_GT(max_abs(xi_t), 1e-3f);
+  expect_close(xi_e, xi_t, 1e-4f * max_abs(xi_t), 1e-4f, what + " inverse depth");
+  expect_close(conf_e, values(outs[g.depth_output].narrow(1, 1, 1)), 1e-4f, 1e-4f,
+               what + " confidence");
+  expect_close(n_e, values(outs[g.normals_output].narrow(1, 2, 3)), 2e-4f, 1e-4f,
+               what + " normals");
+}
+
+TEST(Parity, SmallArchitectureTorchMatchesEngine) {
+  expect_parity(Model::random(load_arch("small"), 4), 2, 64, 96, "small");
+}
+
+TEST(Parity, ResNet50TorchMatchesEngine) {
+  expect_parity(Model::random(load_arch("resnet50"), 4), 1, 64, 64, "resnet50");
+}
+
+TEST(Losses, NormalsFromDepthOfAPlane) {
+  // A plane z = 2 + 0.5 x (x in metres at depth 1) seen by a 40x30 camera with f = 30.
+  const int w = 40, h = 30;
+  const Intrinsics k{30, 30, 20, 15};
+  torch::Tensor z = torch::zeros({1, 1, h, w});
+  const Intrinsics kk = k;
+  // Plane n . P = d with n = (a, 0, -1) normalized: z = d / (a X/Z ... ) -> z = -d / (a u' - 1).
+  const double a = 0.5, d = -2;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double u = (x + 0.5 - kk.cx) / kk.fx;
+      z[0][0][y][x] = float(d / (a * u - 1));
+    }
+  const auto [n, valid] = train::normals_from_depth(z, {k}, 1);
+  const double len = std::sqrt(a * a + 1);
+  EXPECT_NEAR(n[0][0][15][20].item<float>(), a / len, 1e-3);
+  EXPECT_NEAR(n[0][1][15][20].item<float>(), 0, 1e-3);
+  EXPECT_NEAR(n[0][2][15][20].item<float>(), -1 / len, 1e-3);
+  EXPECT_EQ(valid[0][0][0][0].item<float>(), 0) << "no normal at the border";
+}
+
+TEST(Losses, GradientTermIsScaleInvariant) {
+  const torch::Tensor xi = torch::rand({1, 1, 9, 11}) + 0.1;
+  for (int h : {1, 2, 4})
+    EXPECT_LT(
+        (train::scale_invariant_gradient(xi, h) - train::scale_invariant_gradient(xi * 7.5, h))
+            .abs()
+            .max()
+            .item<float>(),
+        1e-5);
+}
+
+class TrainRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("camdepth-train-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static std::vector<train::DataSource> sources() {
+    std::vector<train::DataSource> s(1);
+    s[0].render = true;
+    s[0].scenes = 4;
+    s[0].cameras.f_min = 40;
+    s[0].cameras.f_max = 70;
+    s[0].synth.render.samples_per_axis = 1;
+    s[0].synth.render.threads = 1;
+    return s;
+  }
+  static train::TrainOptions options(const fs::path& dir, int steps) {
+    train::TrainOptions o;
+    o.out_dir = dir.string();
+    o.sizes = {{96, 64}};
+    o.batch = 2;
+    o.steps = steps;
+    o.lr = 1e-3;
+    o.schedule = "constant";
+    o.checkpoint_every = 4;
+    o.quiet = true;
+    o.threads = 2;
+    return o;
+  }
+  fs::path dir_;
+};
+
+// The loss of a model on a fixed batch of rendered views of the training scenes.
+double fixed_batch_loss(const Model& m) {
+  std::vector<Intrinsics> k;
+  torch::Tensor rgb = torch::empty({4, 64, 96, 3}, torch::kUInt8),
+                depth = torch::zeros({4, 1, 64, 96});
+  for (int i = 0; i < 4; ++i) {
+    const data::Camera cam{{96, 64}, {55, 55, 48, 32}};
+    const data::Sample s = data::render_sample(i % 4, 1000 + i, cam, {}).sample;
+    std::memcpy(rgb[i].data_ptr<uint8_t>(), s.rgb.data, 96 * 64 * 3);
+    depth[i][0].copy_(
+        torch::from_blob(const_cast<uchar*>(s.depth.data), {64, 96}, torch::kFloat32));
+    k.push_back(s.k);
+  }
+  const Graph g = build_graph(m.arch, 4, 64, 96);
+  train::TorchNet net(m);
+  torch::NoGradGuard no_grad;
+  return train::compute_loss(g, net.forward(g, rgb, k), depth, k, {}).total.item<double>();
+}
+
+TEST_F(TrainRun, LossFallsAndTheExportedModelMatchesTheEngine) {
+  auto src = sources();
+  const Model init = Model::random(load_arch("small"), 1);
+  const train::TrainResult r = train::train(init, src, options(dir_, 40));
+  const Model trained = Model::load(r.model_path);
+  const double before = fixed_batch_loss(init), after = fixed_batch_loss(trained);
+  EXPECT_LT(after, 0.7 * before) << "loss on a fixed batch: " << before << " -> " << after;
+  expect_parity(trained, 1, 64, 96, "trained small");
+  std::ifstream log(dir_ / "log.jsonl");
+  int lines = 0;
+  for (std::string l; std::getline(log, l);) {
+    const auto j = nlohmann::json::parse(l);
+    EXPECT_TRUE(j.contains("loss") && j.contains("images_per_second"));
+    ++lines;
+  }
+  EXPECT_EQ(lines, 40);
+}
+
+TEST_F(TrainRun, AKilledRunResumesWhereItStopped) {
+  auto src = sources();
+  const Model init = Model::random(load_arch("small"), 2);
+  train::train(init, src, options(dir_ / "straight", 10));
+  // Killed after step 6: the last checkpoint is step 4's, steps 5-6 are lost and redone.
+  train::TrainOptions killed = options(dir_ / "killed", 10);
+  killed.stop_after = 6;
+  train::train(init, src, killed);
+  EXPECT_FALSE(fs::exists(dir_ / "killed" / "model.safetensors"));
+  const train::TrainResult r = train::train(init, src, options(dir_ / "killed", 10));
+  EXPECT_EQ(r.first_step, 4);
+  const Model a = Model::load((dir_ / "straight" / "model.safetensors").string());
+  const Model b = Model::load(r.model_path);
+  double worst = 0;
+  for (const auto& [name, t] : a.tensors)
+    for (size_t i = 0; i < t.values.size(); ++i)
+      worst = std::max(worst, double(std::abs(t.values[i] - b.tensors.at(name).values[i])));
+  EXPECT_LT(worst, 1e-4) << "resumed weights differ from an uninterrupted run";
+}
+
+TEST_F(TrainRun, TorchvisionEncoderWeightsLoad) {
+  Model m = Model::random(load_arch("resnet18"), 1);
+  SafetensorsFile tv;
+  for (const auto& [name, t] : m.tensors)
+    if (name.rfind("encoder.", 0) == 0) {
+      StoredTensor c = t;
+      for (float& v : c.values) v = 0.25f;
+      tv.tensors[name.substr(8)] = c;
+    }
+  tv.tensors["fc.weight"] = {{2, 2}, {1, 2, 3, 4}};  // the classifier is ignored
+  fs::create_directories(dir_);
+  const std::string path = (dir_ / "resnet18.safetensors").string();
+  write_safetensors(path, tv);
+  train::load_encoder(m, path);
+  EXPECT_EQ(m.tensors.at("encoder.layer1.0.conv1.weight").values[0], 0.25f);
+  tv.tensors.erase("layer4.1.bn2.bias");
+  write_safetensors(path, tv);
+  EXPECT_THROW(train::load_encoder(m, path), Error);
+}
+
+}  // namespace
+}  // namespace camdepth::test

@@ -1,0 +1,44 @@
+# The training chain as a user runs it: render views, train a tiny configuration on them,
+# evaluate the exported model, and bad input to each command.
+file(REMOVE_RECURSE ${WORK_DIR})
+file(MAKE_DIRECTORY ${WORK_DIR})
+
+function(run expect_rc)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL expect_rc)
+    message(FATAL_ERROR "`${ARGN}` exited ${rc}, expected ${expect_rc}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}${err}" PARENT_SCOPE)
+endfunction()
+
+run(0 ${CAMDEPTH} synth --out ${WORK_DIR}/views --scenes 3 --views 2 --sizes 96x64,64x96 --f 40,70 --pp 0.05 --spp 1)
+if(NOT last_output MATCHES "images/s")
+  message(FATAL_ERROR "synth did not report its speed:\n${last_output}")
+endif()
+run(0 ${CAMDEPTH} synth --out ${WORK_DIR}/pano --scenes 1 --views 1 --sizes 64x48 --f 40,40 --panorama 256 --spp 1)
+
+run(0 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views
+    --data "render:?f=40,70&scenes=3&spp=1" --sizes 64x64 --batch 2 --steps 6
+    --checkpoint-every 3 --lr 1e-3 --out ${WORK_DIR}/run --threads 2)
+foreach(f model.safetensors checkpoint.safetensors log.jsonl)
+  if(NOT EXISTS ${WORK_DIR}/run/${f})
+    message(FATAL_ERROR "training wrote no ${f}")
+  endif()
+endforeach()
+run(0 ${CAMDEPTH} model info ${WORK_DIR}/run/model.safetensors)
+
+run(0 ${CAMDEPTH} eval --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/views
+    --json ${WORK_DIR}/eval.json --markdown ${WORK_DIR}/eval.md)
+file(READ ${WORK_DIR}/eval.json eval_json)
+foreach(key abs_rel sq_rel rmse rmse_log sc_inv l1_inv "delta_1.25" cameras)
+  if(NOT eval_json MATCHES "\"${key}\"")
+    message(FATAL_ERROR "eval.json has no ${key}:\n${eval_json}")
+  endif()
+endforeach()
+
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x --steps -3)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --out ${WORK_DIR}/x)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "kinect:/dev/null" --out ${WORK_DIR}/x)
+run(1 ${TRAIN} --arch ${WORK_DIR}/missing.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x)
+run(2 ${CAMDEPTH} eval --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/views --preset moon)
+run(2 ${CAMDEPTH} synth --out ${WORK_DIR}/y --hfov 10,200)

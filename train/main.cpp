@@ -1,0 +1,164 @@
+// camdepth-train: trains a CAM-Conv U-Net on rendered and/or real RGB-D data and exports a
+// model file the engine loads. Exit codes: 0 ok, 1 runtime failure, 2 usage or invalid input,
+// 3 invalid model or weights file.
+#include <fstream>
+#include <iostream>
+
+#include "data/sample.h"
+#include "data/synth.h"
+#include "engine/error.h"
+#include "tools/camdepth/args.h"
+#include "train/trainer.h"
+
+namespace camdepth::train {
+namespace {
+
+const char* kUsage = R"(usage:
+  camdepth-train (--arch ARCH.json | --init-model M.safetensors) --data SPEC [--data SPEC ...]
+                 --out RUN_DIR [--steps N] [--batch N] [--sizes WxH,...] [--lr LR]
+                 [--schedule constant|cosine|step] [--warmup N] [--checkpoint-every N]
+                 [--seed S] [--threads N] [--init-encoder RESNET.safetensors] [--freeze-bn]
+                 [--loss-weights D,G,C,N] [--level-decay F] [--confidence-scale F]
+                 [--scale-range MIN,MAX] [--no-mirror] [--focal-normalization F|none]
+                 [--no-camconv] [--fresh]
+
+SPEC is a data set (generic:DIR, kitti:DIR, nyu:DIR, tum:DIR, 2d3ds:DIR?...) or the renderer:
+  render:?f=MIN,MAX | hfov=MIN,MAX [&pp=JITTER] [&scenes=N] [&spp=N]
+Batches take one size of --sizes at a time; rendered samples use that size with the focal
+lengths of their spec, read samples are rescaled and cropped to it.
+)";
+
+using cli::Args;
+using cli::UsageError;
+
+std::pair<double, double> pair_of(const Args& a, const std::string& key) {
+  const std::string v = a.get(key);
+  const size_t c = v.find(',');
+  try {
+    if (c == std::string::npos) throw std::invalid_argument("");
+    return {std::stod(v.substr(0, c)), std::stod(v.substr(c + 1))};
+  } catch (const std::exception&) {
+    throw UsageError("--" + key + " takes A,B: " + v);
+  }
+}
+
+DataSource source(const std::string& spec) {
+  DataSource s;
+  if (spec.rfind("render:", 0) == 0) {
+    // Reuse the synth data set's option parser by opening it, then keep only its cameras.
+    s.render = true;
+    const std::string query =
+        spec.substr(spec.find('?') == std::string::npos ? spec.size() : spec.find('?') + 1);
+    std::map<std::string, std::string> q;
+    std::stringstream in(query);
+    std::string kv;
+    while (std::getline(in, kv, '&')) {
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos) throw UsageError(spec + ": option '" + kv + "' needs key=value");
+      q[kv.substr(0, eq)] = kv.substr(eq + 1);
+    }
+    s.cameras = data::camera_options(q, spec);
+    if (q.count("scenes")) s.scenes = std::stoull(q.at("scenes"));
+    if (q.count("spp")) s.synth.render.samples_per_axis = std::stoi(q.at("spp"));
+    s.synth.render.threads = 1;  // training uses the cores
+    if (s.scenes == 0) throw UsageError(spec + ": scenes must be > 0");
+  } else {
+    s.dataset = data::open_dataset(spec);
+  }
+  return s;
+}
+
+int run(int argc, char** argv) {
+  const Args a(argc, argv, 1, {"freeze-bn", "no-mirror", "no-camconv", "fresh", "help"});
+  if (a.flag("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  a.only({"arch", "init-model", "data", "out", "steps", "batch", "sizes", "lr", "schedule",
+          "warmup", "checkpoint-every", "seed", "threads", "init-encoder", "loss-weights",
+          "level-decay", "confidence-scale", "scale-range", "focal-normalization"});
+  if (!a.positional.empty()) throw UsageError("unexpected argument " + a.positional[0]);
+  Model model;
+  if (a.has("init-model")) {
+    model = Model::load(a.get("init-model"));
+  } else {
+    std::ifstream in(a.need("arch"));
+    if (!in) throw Error(ErrorKind::kIo, a.get("arch") + ": cannot open");
+    Architecture arch;
+    try {
+      arch = Architecture::from_json(nlohmann::json::parse(in));
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(ErrorKind::kInvalidModel, a.get("arch") + ": " + e.what());
+    }
+    if (a.flag("no-camconv")) arch.camconv = false;
+    if (a.has("focal-normalization")) {
+      const std::string f = a.get("focal-normalization");
+      if (f == "none")
+        arch.focal_normalization.reset();
+      else
+        arch.focal_normalization = float(a.number("focal-normalization"));
+    }
+    model = Model::random(arch, a.has("seed") ? uint64_t(a.integer("seed", 0, 1 << 30)) : 1);
+    model.id = arch.name;
+  }
+  if (a.has("init-encoder")) load_encoder(model, a.get("init-encoder"));
+
+  TrainOptions o;
+  o.out_dir = a.need("out");
+  if (a.has("steps")) o.steps = a.integer("steps", 1, 100000000);
+  if (a.has("batch")) o.batch = a.integer("batch", 1, 1024);
+  if (a.has("sizes")) o.sizes = data::parse_sizes(a.get("sizes"));
+  if (a.has("lr")) o.lr = a.number("lr");
+  if (!(o.lr > 0)) throw UsageError("--lr must be > 0");
+  o.schedule = a.get("schedule", o.schedule);
+  if (o.schedule != "constant" && o.schedule != "cosine" && o.schedule != "step")
+    throw UsageError("--schedule is constant, cosine or step");
+  if (a.has("warmup")) o.warmup = a.integer("warmup", 0, 100000000);
+  if (a.has("checkpoint-every")) o.checkpoint_every = a.integer("checkpoint-every", 1, 100000000);
+  if (a.has("seed")) o.seed = uint64_t(a.integer("seed", 0, 1 << 30));
+  if (a.has("threads")) o.threads = a.integer("threads", 1, 256);
+  if (a.has("loss-weights")) {
+    const std::string v = a.get("loss-weights");
+    if (std::sscanf(v.c_str(), "%lf,%lf,%lf,%lf", &o.loss.depth, &o.loss.gradient,
+                    &o.loss.confidence, &o.loss.normals) != 4)
+      throw UsageError("--loss-weights takes D,G,C,N");
+  }
+  if (a.has("level-decay")) o.loss.level_decay = a.number("level-decay");
+  if (a.has("confidence-scale")) o.loss.confidence_scale = a.number("confidence-scale");
+  if (a.has("scale-range")) std::tie(o.min_scale, o.max_scale) = pair_of(a, "scale-range");
+  if (!(o.min_scale >= 1) || o.max_scale < o.min_scale)
+    throw UsageError("--scale-range needs 1 <= MIN <= MAX");
+  o.mirror = !a.flag("no-mirror");
+  o.freeze_bn = a.flag("freeze-bn");
+  o.resume = !a.flag("fresh");
+
+  std::vector<DataSource> sources;
+  for (const std::string& spec : a.all("data")) sources.push_back(source(spec));
+  if (sources.empty()) throw UsageError("--data is required");
+  const TrainResult r = train(model, sources, o);
+  std::cout << "trained steps " << r.first_step << ".." << r.last_step << ": loss " << r.first_loss
+            << " -> " << r.last_loss << ", " << r.images_per_second << " images/s\nwrote "
+            << r.model_path << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace camdepth::train
+
+int main(int argc, char** argv) {
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  try {
+    return camdepth::train::run(argc, argv);
+  } catch (const camdepth::cli::UsageError& e) {
+    std::cerr << "camdepth-train: " << e.what() << "\n" << camdepth::train::kUsage;
+    return 2;
+  } catch (const camdepth::Error& e) {
+    std::cerr << "camdepth-train: " << e.what() << "\n";
+    return e.kind() == camdepth::ErrorKind::kInvalidArgument ? 2
+           : e.kind() == camdepth::ErrorKind::kInvalidModel  ? 3
+                                                             : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "camdepth-train: " << e.what() << "\n";
+    return 1;
+  }
+}

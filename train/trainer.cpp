@@ -1,0 +1,230 @@
+#include "train/trainer.h"
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "data/augment.h"
+#include "engine/error.h"
+#include "train/torch_net.h"
+
+namespace camdepth::train {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Batch {
+  torch::Tensor rgb;    // uint8 [n, h, w, 3]
+  torch::Tensor depth;  // float [n, 1, H, W], padded network size, 0 invalid
+  std::vector<Intrinsics> k;
+};
+
+data::Sample draw(std::vector<DataSource>& sources, cv::Size size, const TrainOptions& o,
+                  std::mt19937_64& rng) {
+  DataSource& src = sources[std::uniform_int_distribution<size_t>(0, sources.size() - 1)(rng)];
+  data::Sample s;
+  if (src.render) {
+    const data::Camera cam = data::sample_camera(src.cameras, size, rng);
+    const uint64_t scene = std::uniform_int_distribution<uint64_t>(0, src.scenes - 1)(rng);
+    const int view = std::uniform_int_distribution<int>(0, 1 << 20)(rng);
+    s = data::render_sample(scene, view, cam, src.synth).sample;
+  } else {
+    const size_t i = std::uniform_int_distribution<size_t>(0, src.dataset->size() - 1)(rng);
+    s = data::random_crop(src.dataset->get(i), size, o.min_scale, o.max_scale, rng);
+  }
+  if (o.mirror && std::uniform_int_distribution<int>(0, 1)(rng)) s = data::mirror(s);
+  return s;
+}
+
+Batch make_batch(std::vector<DataSource>& sources, cv::Size size, int multiple,
+                 const TrainOptions& o, std::mt19937_64& rng) {
+  const int H = (size.height + multiple - 1) / multiple * multiple;
+  const int W = (size.width + multiple - 1) / multiple * multiple;
+  Batch b;
+  b.rgb = torch::empty({o.batch, size.height, size.width, 3}, torch::kUInt8);
+  b.depth = torch::zeros({o.batch, 1, H, W});
+  for (int i = 0; i < o.batch; ++i) {
+    const data::Sample s = draw(sources, size, o, rng);
+    std::memcpy(b.rgb[i].data_ptr<uint8_t>(), s.rgb.data, size_t(size.area()) * 3);
+    const torch::Tensor d =
+        torch::from_blob(s.depth.data, {size.height, size.width}, torch::kFloat32);
+    b.depth[i][0].narrow(0, 0, size.height).narrow(1, 0, size.width).copy_(d);
+    b.k.push_back(s.k);
+  }
+  return b;
+}
+
+double learning_rate(const TrainOptions& o, int step) {
+  double f = 1;
+  if (o.schedule == "cosine") f = 0.5 * (1 + std::cos(M_PI * step / std::max(1, o.steps)));
+  if (o.schedule == "step") f = step < o.steps / 2 ? 1 : step < o.steps * 3 / 4 ? 0.5 : 0.25;
+  if (o.warmup > 0 && step < o.warmup) f *= double(step + 1) / o.warmup;
+  return o.lr * f;
+}
+
+void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, int step, const fs::path& dir) {
+  // The optimizer state first, under its step; then the weights, whose metadata names that
+  // step. A run killed in between resumes from the previous, complete pair.
+  const fs::path opt_path = dir / ("optimizer-" + std::to_string(step) + ".pt");
+  torch::save(opt, (opt_path.string() + ".tmp"));
+  fs::rename(opt_path.string() + ".tmp", opt_path);
+  Model m = net.to_model();
+  SafetensorsFile f;
+  f.metadata["architecture"] = m.arch.to_json().dump();
+  f.metadata["id"] = m.id;
+  f.metadata["version"] = m.version;
+  f.metadata["step"] = std::to_string(step);
+  f.tensors = std::move(m.tensors);
+  const fs::path ckpt = dir / "checkpoint.safetensors";
+  write_safetensors(ckpt.string() + ".tmp", f);
+  fs::rename(ckpt.string() + ".tmp", ckpt);
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("optimizer-", 0) == 0 && e.path() != opt_path) fs::remove(e.path());
+  }
+}
+
+}  // namespace
+
+void load_encoder(Model& m, const std::string& path) {
+  const SafetensorsFile f = read_safetensors(path);
+  int copied = 0;
+  for (const auto& [name, t] : f.tensors) {
+    if (name.rfind("fc.", 0) == 0 || name.find("num_batches_tracked") != std::string::npos)
+      continue;
+    const std::string ours = "encoder." + name;
+    const auto it = m.tensors.find(ours);
+    if (it == m.tensors.end())
+      fail(ErrorKind::kInvalidModel, path + ": tensor '" + name + "' has no place in the encoder");
+    if (it->second.shape != t.shape)
+      fail(ErrorKind::kInvalidModel,
+           path + ": tensor '" + name + "' has the wrong shape for " + ours);
+    it->second.values = t.values;
+    ++copied;
+  }
+  for (const auto& [name, t] : m.tensors)
+    if (name.rfind("encoder.", 0) == 0 && !f.tensors.count(name.substr(8)))
+      fail(ErrorKind::kInvalidModel, path + ": no tensor '" + name.substr(8) + "' for the encoder");
+  if (copied == 0) fail(ErrorKind::kInvalidModel, path + ": no encoder tensors");
+}
+
+TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o) {
+  if (sources.empty()) fail(ErrorKind::kInvalidArgument, "no training data");
+  if (o.batch <= 0 || o.steps <= 0)
+    fail(ErrorKind::kInvalidArgument, "batch and steps must be > 0");
+  if (o.threads > 0) torch::set_num_threads(o.threads);
+  torch::manual_seed(o.seed);
+  const fs::path dir(o.out_dir);
+  fs::create_directories(dir);
+  const fs::path ckpt = dir / "checkpoint.safetensors";
+
+  Model start = initial;
+  int first_step = 0;
+  if (o.resume && fs::exists(ckpt)) {
+    start = Model::load(ckpt.string());
+    first_step = std::stoi(read_safetensors(ckpt.string()).metadata.at("step"));
+  }
+  TorchNet net(start);
+  net.freeze_batch_norm(o.freeze_bn);
+  torch::optim::Adam opt(net.trainable(), torch::optim::AdamOptions(o.lr));
+  if (first_step > 0) {
+    torch::load(opt, (dir / ("optimizer-" + std::to_string(first_step) + ".pt")).string());
+    if (!o.quiet) std::cerr << "resuming " << o.out_dir << " at step " << first_step << "\n";
+  }
+
+  std::ofstream log(dir / "log.jsonl", std::ios::app);
+  std::map<std::tuple<int, int, int>, Graph> graphs;
+  const int multiple = start.arch.size_multiple;
+  std::vector<double> losses;
+  const auto t0 = std::chrono::steady_clock::now();
+  int images = 0;
+  for (int step = first_step; step < o.steps; ++step) {
+    // Everything random in a step derives from (seed, step): a resumed run sees the same data.
+    std::seed_seq seq{uint32_t(o.seed), uint32_t(step), 99u};
+    std::mt19937_64 rng(seq);
+    const cv::Size size =
+        o.sizes[std::uniform_int_distribution<size_t>(0, o.sizes.size() - 1)(rng)];
+    const Batch b = make_batch(sources, size, multiple, o, rng);
+    const auto key = std::make_tuple(o.batch, int(b.depth.size(2)), int(b.depth.size(3)));
+    if (!graphs.count(key))
+      graphs.emplace(key, build_graph(start.arch, o.batch, std::get<1>(key), std::get<2>(key)));
+    const Graph& g = graphs.at(key);
+
+    const double lr = learning_rate(o, step);
+    for (auto& group : opt.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    net.train(true);
+    const auto outputs = net.forward(g, b.rgb, b.k);
+    const LossTerms loss = compute_loss(g, outputs, b.depth, b.k, o.loss);
+    opt.zero_grad();
+    loss.total.backward();
+    opt.step();
+    images += o.batch;
+
+    const double value = loss.total.item<double>();
+    if (!std::isfinite(value))
+      fail(ErrorKind::kInvalidArgument, "loss is not finite at step " + std::to_string(step));
+    losses.push_back(value);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double ips = images / secs;
+    if (step % o.log_every == 0 || step + 1 == o.steps) {
+      log << nlohmann::json{{"step", step},
+                            {"loss", value},
+                            {"depth", loss.depth},
+                            {"gradient", loss.gradient},
+                            {"confidence", loss.confidence},
+                            {"normals", loss.normals},
+                            {"lr", lr},
+                            {"images_per_second", ips},
+                            {"width", size.width},
+                            {"height", size.height}}
+                 .dump()
+          << "\n"
+          << std::flush;
+      if (!o.quiet) {
+        const double eta = (o.steps - step - 1) * o.batch / std::max(ips, 1e-9);
+        std::fprintf(stderr,
+                     "\rstep %d/%d  loss %.4f  (d %.4f g %.4f c %.4f n %.4f)  lr %.2e  %.2f img/s  "
+                     "ETA %.0f s   ",
+                     step + 1, o.steps, value, loss.depth, loss.gradient, loss.confidence,
+                     loss.normals, lr, ips, eta);
+      }
+    }
+    if (step + 1 == o.stop_after) {
+      TrainResult killed;
+      killed.first_step = first_step;
+      killed.last_step = step + 1;
+      return killed;
+    }
+    if ((step + 1) % o.checkpoint_every == 0 || step + 1 == o.steps)
+      write_checkpoint(net, opt, step + 1, dir);
+  }
+  if (!o.quiet) std::fprintf(stderr, "\n");
+
+  TrainResult r;
+  r.first_step = first_step;
+  r.last_step = o.steps;
+  const size_t k = std::max<size_t>(1, losses.size() / 10);
+  for (size_t i = 0; i < k && i < losses.size(); ++i) {
+    r.first_loss += losses[i] / k;
+    r.last_loss += losses[losses.size() - 1 - i] / k;
+  }
+  r.images_per_second =
+      images /
+      std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  Model out = net.to_model();
+  out.version = "step-" + std::to_string(o.steps);
+  r.model_path = (dir / "model.safetensors").string();
+  out.save(r.model_path);
+  return r;
+}
+
+}  // namespace camdepth::train

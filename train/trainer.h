@@ -1,0 +1,59 @@
+#pragma once
+// camdepth-train's loop: batches of one sensor size at a time from rendered and/or read data,
+// Adam with a schedule, checkpoints that a killed run resumes from, a progress line and a
+// JSON-lines log, and the exported model.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "data/sample.h"
+#include "data/synth.h"
+#include "engine/model.h"
+#include "train/losses.h"
+
+namespace camdepth::train {
+
+struct DataSource {
+  std::unique_ptr<data::Dataset> dataset;  // read from disk (any reader), or
+  bool render = false;                     // rendered on the fly with these cameras:
+  data::CameraDistribution cameras;
+  data::SynthOptions synth;
+  uint64_t scenes = 1000;  // scene seeds drawn from [0, scenes)
+};
+
+struct TrainOptions {
+  std::string out_dir;
+  std::vector<cv::Size> sizes{{256, 192}};  // one per batch, drawn uniformly
+  int batch = 4;
+  int steps = 1000;
+  double lr = 1e-4;
+  std::string schedule = "cosine";  // constant, cosine, step (x0.5 at 50% and 75%)
+  int warmup = 0;                   // linear warm-up steps
+  int checkpoint_every = 100;
+  int log_every = 1;
+  uint64_t seed = 1;
+  double min_scale = 1.0, max_scale = 1.5;  // rescaling of read samples before cropping
+  bool mirror = true;
+  bool freeze_bn = false;
+  int threads = 0;  // torch intra-op threads; 0: all cores
+  LossWeights loss;
+  bool resume = true;  // continue from out_dir/checkpoint.safetensors when present
+  bool quiet = false;
+  int stop_after = -1;  // tests: end after this step as if killed (no final checkpoint)
+};
+
+struct TrainResult {
+  int first_step = 0, last_step = 0;
+  double first_loss = 0, last_loss = 0;  // means over the first and last 10% of steps run
+  double images_per_second = 0;
+  std::string model_path;
+};
+
+// Trains `initial` (random or pretrained weights) and writes out_dir/model.safetensors.
+TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o);
+
+// Copies a torchvision ResNet state dict (safetensors, names like layer1.0.conv1.weight) into
+// the encoder; fc.* and num_batches_tracked are ignored, any other mismatch is an error.
+void load_encoder(Model& m, const std::string& path);
+
+}  // namespace camdepth::train
