@@ -8,7 +8,9 @@
 
 namespace camdepth::data {
 
-cv::Mat read_rgb8(const std::string& path);  // any decodable image as CV_8UC3 RGB
+// Any image OpenCV decodes (8/16-bit or float, gray, RGB, RGBA) as CV_8UC3 RGB. A missing
+// file is kIo, an undecodable one kInvalidArgument.
+cv::Mat read_rgb8(const std::string& path);
 // A depth image as CV_32F metres: value * scale; `invalid` raw values and 0 become 0.
 cv::Mat read_depth(const std::string& path, double scale, double invalid = -1);
 void write_image(const std::string& path, const cv::Mat& m);

@@ -3,13 +3,7 @@
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
 
-function(run expect_rc)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL expect_rc)
-    message(FATAL_ERROR "`${ARGN}` exited ${rc}, expected ${expect_rc}\n${out}\n${err}")
-  endif()
-  set(last_output "${out}${err}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
 run(0 ${CAMDEPTH} synth --out ${WORK_DIR}/views --scenes 3 --views 2 --sizes 96x64,64x96 --f 40,70 --pp 0.05 --spp 1)
 if(NOT last_output MATCHES "images/s")

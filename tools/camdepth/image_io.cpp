@@ -6,20 +6,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "data/io.h"
 #include "engine/error.h"
 
 namespace camdepth::cli {
-namespace {
+using data::write_image;
 
-void write_image(const std::string& path, const cv::Mat& m) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, m);
-  } catch (const cv::Exception& e) {
-    fail(ErrorKind::kIo, path + ": " + e.what());
-  }
-  if (!ok) fail(ErrorKind::kIo, path + ": could not be written");
-}
+namespace {
 
 cv::Mat to_u16(const cv::Mat& f, double scale, double offset = 0) {
   cv::Mat out;
@@ -29,38 +22,7 @@ cv::Mat to_u16(const cv::Mat& f, double scale, double offset = 0) {
 
 }  // namespace
 
-cv::Mat read_rgb(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) fail(ErrorKind::kIo, path + ": no such file");
-  cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    fail(ErrorKind::kInvalidArgument, path + ": cannot decode: " + e.what());
-  }
-  if (m.empty()) fail(ErrorKind::kInvalidArgument, path + ": not an image OpenCV can decode");
-  if (m.depth() == CV_16U) {
-    m.convertTo(m, CV_8U, 1.0 / 257.0);
-  } else if (m.depth() == CV_32F) {
-    m.convertTo(m, CV_8U, 255.0);
-  } else if (m.depth() != CV_8U) {
-    fail(ErrorKind::kInvalidArgument, path + ": unsupported pixel depth");
-  }
-  cv::Mat rgb;
-  switch (m.channels()) {
-    case 1:
-      cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
-      break;
-    case 3:
-      cv::cvtColor(m, rgb, cv::COLOR_BGR2RGB);
-      break;
-    case 4:
-      cv::cvtColor(m, rgb, cv::COLOR_BGRA2RGB);
-      break;
-    default:
-      fail(ErrorKind::kInvalidArgument, path + ": unsupported channel count");
-  }
-  return rgb;
-}
+cv::Mat read_rgb(const std::string& path) { return data::read_rgb8(path); }
 
 cv::Mat depth_preview(const cv::Mat& inverse_depth) {
   // Robust range: 2nd to 98th percentile of inverse depth, near = warm.
