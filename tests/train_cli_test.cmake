@@ -9,7 +9,16 @@ run(0 ${CAMDEPTH} synth --out ${WORK_DIR}/views --scenes 3 --views 2 --sizes 96x
 if(NOT last_output MATCHES "images/s")
   message(FATAL_ERROR "synth did not report its speed:\n${last_output}")
 endif()
-run(0 ${CAMDEPTH} synth --out ${WORK_DIR}/pano --scenes 1 --views 1 --sizes 64x48 --f 40,40 --panorama 256 --spp 1)
+run(0 ${CAMDEPTH} synth --out ${WORK_DIR}/pano --scenes 1 --views 1 --sizes 64x48 --f 40,40 --panorama 256 --spp 1
+    --depth-exr --no-depth-png)
+file(GLOB exr_depth ${WORK_DIR}/pano/depth/*.exr)
+file(GLOB png_depth ${WORK_DIR}/pano/depth/*.png)
+file(GLOB sidecar ${WORK_DIR}/pano/intrinsics/*.json)
+list(LENGTH exr_depth n_exr)
+list(LENGTH png_depth n_png)
+if(NOT n_exr EQUAL 1 OR NOT n_png EQUAL 0 OR NOT sidecar)
+  message(FATAL_ERROR "synth --depth-exr --no-depth-png wrote ${n_exr} EXR and ${n_png} PNG depth maps")
+endif()
 
 run(0 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views
     --data "render:?f=40,70&scenes=3&spp=1" --sizes 64x64 --batch 2 --steps 6
@@ -24,6 +33,8 @@ run(0 ${CAMDEPTH} model info ${WORK_DIR}/run/model.safetensors)
 run(0 ${CAMDEPTH} eval --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/views
     --json ${WORK_DIR}/eval.json --markdown ${WORK_DIR}/eval.md)
 file(READ ${WORK_DIR}/eval.json eval_json)
+# The generic reader takes EXR depth (metres) as well.
+run(0 ${CAMDEPTH} eval --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/pano)
 foreach(key abs_rel sq_rel rmse rmse_log sc_inv l1_inv "delta_1.25" cameras)
   if(NOT eval_json MATCHES "\"${key}\"")
     message(FATAL_ERROR "eval.json has no ${key}:\n${eval_json}")

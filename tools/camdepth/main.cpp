@@ -33,7 +33,7 @@ const char* kUsage = R"(usage:
   camdepth model info M.safetensors [--size WxH]
   camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
                  [--f MIN,MAX | --hfov MIN,MAX] [--pp JITTER] [--spp N] [--threads N]
-                 [--panorama WIDTH]
+                 [--panorama WIDTH] [--depth-exr] [--no-depth-png]
   camdepth eval --model M --data KIND:PATH [--preset nyu|kitti|none] [--min-depth A]
                 [--max-depth B] [--crop none|eigen|garg] [--limit N] [--device D]
                 [--longest-side N] [--json F] [--markdown F]
@@ -148,7 +148,7 @@ int run(int argc, char** argv) {
     return devices();
   }
   if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
-  if (cmd == "synth") return synth(Args(argc, argv, 2, {}));
+  if (cmd == "synth") return synth(Args(argc, argv, 2, {"depth-exr", "no-depth-png"}));
   if (cmd == "eval") return eval(Args(argc, argv, 2, {}));
   if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "init")
     return model_init(Args(argc, argv, 3, {"f16"}));

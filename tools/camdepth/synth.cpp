@@ -13,6 +13,10 @@ int synth(const Args& a) {
   a.only(
       {"out", "scenes", "views", "seed", "sizes", "f", "hfov", "pp", "spp", "threads", "panorama"});
   const std::string out = a.need("out");
+  data::WriteOptions write;
+  write.depth_exr = a.flag("depth-exr");
+  write.depth_png = !a.flag("no-depth-png");
+  if (!write.depth_exr && !write.depth_png) throw UsageError("--no-depth-png needs --depth-exr");
   const int scenes = static_cast<int>(a.has("scenes") ? a.number("scenes") : 10);
   const int views = static_cast<int>(a.has("views") ? a.number("views") : 4);
   const double seed = a.has("seed") ? a.number("seed") : 1;
@@ -54,7 +58,7 @@ int synth(const Args& a) {
       const data::SynthView view =
           panorama > 0 ? data::render_panorama_sample(scene_seed, v, cam, panorama, o)
                        : data::render_sample(scene_seed, v, cam, o);
-      data::write_generic(out, view.sample, view.normals, {});
+      data::write_generic(out, view.sample, view.normals, write);
       ++count;
     }
   const double secs =
