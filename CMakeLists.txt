@@ -12,6 +12,7 @@ option(CAMDEPTH_WERROR "Treat warnings as errors" OFF)
 option(CAMDEPTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CAMDEPTH_BUILD_TESTS "Build the tests" ON)
 option(CAMDEPTH_BUILD_BENCH "Build the benchmarks" ON)
+option(CAMDEPTH_BUILD_TRAINING "Build camdepth-train (needs libtorch)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CAMDEPTH_WERROR)
@@ -95,13 +96,15 @@ add_custom_command(
 add_custom_target(random_model ALL DEPENDS ${CAMDEPTH_RANDOM_MODEL})
 
 # Training (libtorch; never linked by the engine, the commands or the daemon).
-find_package(Torch QUIET)
-if(Torch_FOUND)
+if(CAMDEPTH_BUILD_TRAINING)
+  find_package(Torch QUIET)
+endif()
+if(CAMDEPTH_BUILD_TRAINING AND Torch_FOUND)
   add_library(camdepth_train STATIC train/torch_net.cpp train/losses.cpp train/trainer.cpp)
   target_link_libraries(camdepth_train PUBLIC camdepth_data ${TORCH_LIBRARIES})
   add_executable(camdepth-train train/main.cpp)
   target_link_libraries(camdepth-train PRIVATE camdepth_train)
-else()
+elseif(CAMDEPTH_BUILD_TRAINING)
   message(WARNING "libtorch not found: camdepth-train and its tests are not built")
 endif()
 
