@@ -268,17 +268,21 @@ Scene generate_scene(uint64_t seed) {
 
 Pose sample_pose(const Scene& s, std::mt19937_64& rng) {
   const Box& main = s.room[0];
+  const Vec3 centre = (main.lo + main.hi) * 0.5;
   Pose p;
   for (int tries = 0; tries < 200; ++tries) {
     p.position = {uniform(rng, main.lo.x + 0.2, main.hi.x - 0.2), uniform(rng, 0.4, 2.0),
                   uniform(rng, main.lo.z + 0.2, main.hi.z - 0.2)};
-    p.yaw = uniform(rng, -M_PI, M_PI);
+    // Mostly towards the room, as people and robots look; sometimes anywhere.
+    const double to_centre = std::atan2(centre.x - p.position.x, centre.z - p.position.z);
+    p.yaw = chance(rng, 0.75) ? to_centre + uniform(rng, -1.0, 1.0) : uniform(rng, -M_PI, M_PI);
     p.pitch = uniform(rng, -0.6, 0.25);
     p.roll = uniform(rng, -0.12, 0.12);
     if (!inside_room(s, p.position, 0.15) || inside_any_shape(s, p.position, 0.15)) continue;
     const Vec3 forward{std::sin(p.yaw) * std::cos(p.pitch), std::sin(p.pitch),
                        std::cos(p.yaw) * std::cos(p.pitch)};
-    if (trace(s, p.position, forward).t > 0.8) return p;
+    // Late tries accept closer views: a small or crowded room has no far ones.
+    if (trace(s, p.position, forward).t > (tries < 150 ? 1.5 : 0.8)) return p;
   }
   return p;  // a crowded scene: take the last try
 }
