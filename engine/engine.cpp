@@ -30,23 +30,15 @@ std::unique_ptr<Engine> Engine::create(Model model, const EngineOptions& options
   } catch (const cl::Error& err) {
     fail(ErrorKind::kDevice, std::string("uploading weights: ") + err.what());
   }
-  e->model_.tensors.clear();  // the device holds the packed copy
   e->info_ = {e->model_.id,
               e->model_.version,
               e->model_.arch.name,
               e->device_->info().name,
               e->device_->info().type_name,
-              0,
+              e->model_.parameter_count(),
               e->device_->build_seconds(),
               e->device_->built_from_cache()};
-  int64_t params = 0;
-  for (const ParamSpec& s : parameter_specs(e->model_.arch)) {
-    if (s.name.find("running_") != std::string::npos) continue;
-    int64_t c = 1;
-    for (int d : s.shape) c *= d;
-    params += c;
-  }
-  e->info_.parameters = params;
+  e->model_.tensors.clear();  // the device holds the packed copy
   return e;
 }
 

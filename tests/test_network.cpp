@@ -243,6 +243,7 @@ TEST(Engine, ConcurrentCallersGetTheirOwnResults) {
 
 TEST(Engine, RejectsBadInputWithClearErrors) {
   const auto engine = Engine::create(Model::random(load_arch("small"), 1));
+  EXPECT_EQ(engine->info().parameters, Model::random(load_arch("small"), 1).parameter_count());
   const cv::Mat ok(48, 64, CV_8UC3, cv::Scalar(10, 20, 30));
   auto expect_invalid = [&](const cv::Mat& im, Intrinsics k, const std::string& needle) {
     try {
