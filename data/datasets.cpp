@@ -249,6 +249,8 @@ class PanoramaDataset : public Dataset {
   std::vector<std::pair<fs::path, fs::path>> panoramas_;
 };
 
+}  // namespace
+
 std::map<std::string, std::string> parse_query(const std::string& q, const std::string& spec) {
   std::map<std::string, std::string> out;
   std::stringstream in(q);
@@ -261,6 +263,8 @@ std::map<std::string, std::string> parse_query(const std::string& q, const std::
   }
   return out;
 }
+
+namespace {
 
 double number(const std::map<std::string, std::string>& q, const std::string& key, double fallback,
               const std::string& spec) {

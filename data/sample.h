@@ -39,6 +39,9 @@ cv::Mat valid_mask(const cv::Mat& depth);
 // Throws Error(kInvalidArgument / kIo) with a message naming the problem.
 std::unique_ptr<Dataset> open_dataset(const std::string& spec);
 
+// The options of a spec, "key=value&key=value" after its '?'; spec names it in errors.
+std::map<std::string, std::string> parse_query(const std::string& query, const std::string& spec);
+
 struct CameraDistribution;
 // The camera options of a spec (sizes=, f=, hfov=, pp=) as a distribution.
 CameraDistribution camera_options(const std::map<std::string, std::string>& options,

@@ -45,18 +45,9 @@ std::pair<double, double> pair_of(const Args& a, const std::string& key) {
 DataSource source(const std::string& spec) {
   DataSource s;
   if (spec.rfind("render:", 0) == 0) {
-    // Reuse the synth data set's option parser by opening it, then keep only its cameras.
     s.render = true;
-    const std::string query =
-        spec.substr(spec.find('?') == std::string::npos ? spec.size() : spec.find('?') + 1);
-    std::map<std::string, std::string> q;
-    std::stringstream in(query);
-    std::string kv;
-    while (std::getline(in, kv, '&')) {
-      const size_t eq = kv.find('=');
-      if (eq == std::string::npos) throw UsageError(spec + ": option '" + kv + "' needs key=value");
-      q[kv.substr(0, eq)] = kv.substr(eq + 1);
-    }
+    const size_t qm = spec.find('?');
+    const auto q = data::parse_query(qm == std::string::npos ? "" : spec.substr(qm + 1), spec);
     s.cameras = data::camera_options(q, spec);
     if (q.count("scenes")) s.scenes = std::stoull(q.at("scenes"));
     if (q.count("spp")) s.synth.render.samples_per_axis = std::stoi(q.at("spp"));
