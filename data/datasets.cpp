@@ -292,10 +292,8 @@ CameraDistribution camera_options(const std::map<std::string, std::string>& q,
     if (!q.count(key)) return;
     const std::string v = q.at(key);
     const size_t comma = v.find(',');
-    std::map<std::string, std::string> parts{
-        {"a", v.substr(0, comma)}, {"b", comma == std::string::npos ? v : v.substr(comma + 1)}};
-    lo = number(parts, "a", 0, spec);
-    hi = number(parts, "b", 0, spec);
+    lo = number({{key, v.substr(0, comma)}}, key, 0, spec);
+    hi = number({{key, comma == std::string::npos ? v : v.substr(comma + 1)}}, key, 0, spec);
     if (!(lo > 0) || hi < lo)
       fail(ErrorKind::kInvalidArgument, spec + ": bad range " + key + "=" + v);
   };
