@@ -66,6 +66,10 @@ target_link_libraries(camdepth_engine PUBLIC OpenCL::OpenCL opencv_core opencv_i
 # The C++ bindings use deprecated 1.2 entry points on purpose (PoCL and most GPUs speak 1.2).
 target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
 
+# Image and map files: decoding inputs, encoding outputs (the commands, the daemon, the client).
+add_library(camdepth_io STATIC io/images.cpp io/maps.cpp)
+target_link_libraries(camdepth_io PUBLIC camdepth_engine opencv_imgcodecs)
+
 # Data: the renderer and the data set readers (OpenCV only; no libtorch).
 add_library(camdepth_data STATIC
   data/augment.cpp
@@ -77,15 +81,29 @@ add_library(camdepth_data STATIC
   data/render/scene.cpp
   data/render/sensor.cpp
   data/render/texture.cpp)
-target_link_libraries(camdepth_data PUBLIC camdepth_engine opencv_imgcodecs)
+target_link_libraries(camdepth_data PUBLIC camdepth_engine camdepth_io)
 
 # The offline command; it runs the shipped model unless told otherwise.
-add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/image_io.cpp
-               tools/camdepth/synth.cpp tools/camdepth/eval.cpp tools/camdepth/consistency.cpp
+add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/synth.cpp tools/camdepth/eval.cpp tools/camdepth/consistency.cpp
                tools/camdepth/compare.cpp eval/metrics.cpp)
 target_link_libraries(camdepth PRIVATE camdepth_engine camdepth_data opencv_imgcodecs)
 set(CAMDEPTH_SHIPPED_MODEL ${CMAKE_SOURCE_DIR}/models/camdepth-small.safetensors)
 target_compile_definitions(camdepth PRIVATE CAMDEPTH_DEFAULT_MODEL="${CAMDEPTH_SHIPPED_MODEL}")
+
+# The HTTP contract's shared pieces (base64, intrinsics JSON, problem types).
+add_library(camdepth_proto STATIC proto/wire.cpp)
+target_include_directories(camdepth_proto PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(camdepth_proto PUBLIC nlohmann_json::nlohmann_json)
+
+# The daemon. cpp-httplib is Debian's compiled library; its flags come from pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_executable(camdepthd server/main.cpp server/config.cpp server/http.cpp server/metrics.cpp
+               server/predict_request.cpp server/scheduler.cpp server/service.cpp
+               server/systemd.cpp)
+target_link_libraries(camdepthd PRIVATE camdepth_engine camdepth_io camdepth_proto
+                      PkgConfig::HTTPLIB)
+target_compile_definitions(camdepthd PRIVATE CAMDEPTH_DEFAULT_MODEL="${CAMDEPTH_SHIPPED_MODEL}")
 
 # Training (libtorch; never linked by the engine, the commands or the daemon).
 if(CAMDEPTH_BUILD_TRAINING)

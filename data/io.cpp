@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "io/images.h"
 
 namespace camdepth::data {
 
@@ -16,38 +17,7 @@ cv::Mat valid_mask(const cv::Mat& depth) {
   return m;
 }
 
-cv::Mat read_rgb8(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) fail(ErrorKind::kIo, path + ": no such file");
-  cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    fail(ErrorKind::kInvalidArgument, path + ": cannot decode: " + e.what());
-  }
-  if (m.empty()) fail(ErrorKind::kInvalidArgument, path + ": not an image OpenCV can decode");
-  if (m.depth() == CV_16U) {
-    m.convertTo(m, CV_8U, 1.0 / 257.0);
-  } else if (m.depth() == CV_32F) {
-    m.convertTo(m, CV_8U, 255.0);
-  } else if (m.depth() != CV_8U) {
-    fail(ErrorKind::kInvalidArgument, path + ": unsupported pixel depth");
-  }
-  cv::Mat rgb;
-  switch (m.channels()) {
-    case 1:
-      cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
-      break;
-    case 3:
-      cv::cvtColor(m, rgb, cv::COLOR_BGR2RGB);
-      break;
-    case 4:
-      cv::cvtColor(m, rgb, cv::COLOR_BGRA2RGB);
-      break;
-    default:
-      fail(ErrorKind::kInvalidArgument, path + ": unsupported channel count");
-  }
-  return rgb;
-}
+cv::Mat read_rgb8(const std::string& path) { return io::read_rgb(path); }
 
 cv::Mat read_depth(const std::string& path, double scale, double invalid) {
   const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);

@@ -9,6 +9,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,10 @@
 #include "engine/error.h"
 #include "engine/graph.h"
 #include "engine/model.h"
+#include "io/images.h"
+#include "io/maps.h"
 #include "tools/camdepth/args.h"
 #include "tools/camdepth/commands.h"
-#include "tools/camdepth/image_io.h"
 
 namespace camdepth::cli {
 namespace {
@@ -28,7 +30,7 @@ const char* kUsage = R"(usage:
   camdepth devices
   camdepth predict IMAGE (--f F | --fx FX --fy FY) --cx CX --cy CY --out DIR
                    [--model M] [--device D] [--format exr|png] [--longest-side N]
-                   [--size WxH] [--cache-dir DIR]
+                   [--size WxH] [--cache-dir DIR] [--outputs NAME,...]
   camdepth model init --arch ARCH.json --seed N --out M.safetensors [--f16]
   camdepth model info M.safetensors [--size WxH]
   camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
@@ -50,6 +52,20 @@ std::pair<int, int> parse_size(const std::string& s) {
   return {w, h};
 }
 
+const char* kDefaultOutputs = "inverse_depth,confidence,normals,preview";
+
+std::vector<io::Output> parse_outputs(const std::string& list) {
+  std::vector<io::Output> outputs;
+  std::stringstream s(list);
+  for (std::string name; std::getline(s, name, ',');) {
+    const auto o = io::parse_output(name);
+    if (!o) throw UsageError("unknown output '" + name + "'");
+    if (std::find(outputs.begin(), outputs.end(), *o) == outputs.end()) outputs.push_back(*o);
+  }
+  if (outputs.empty()) throw UsageError("--outputs is empty");
+  return outputs;
+}
+
 std::string default_model() {
   if (const char* m = std::getenv("CAMDEPTH_MODEL"); m && *m) return m;
   return CAMDEPTH_DEFAULT_MODEL;
@@ -66,7 +82,7 @@ int devices() {
 
 int predict(const Args& a) {
   a.only({"f", "fx", "fy", "cx", "cy", "out", "model", "device", "format", "longest-side", "size",
-          "cache-dir"});
+          "cache-dir", "outputs"});
   if (a.positional.size() != 1) throw UsageError("predict takes exactly one IMAGE");
   Intrinsics k;
   if (a.has("f")) {
@@ -81,7 +97,9 @@ int predict(const Args& a) {
   k.cy = a.number("cy");
   const std::string out = a.need("out");
   const std::string format = a.get("format", "exr");
-  if (format != "exr" && format != "png") throw UsageError("--format is exr or png");
+  const auto map_format = io::parse_format(format);
+  if (!map_format) throw UsageError("--format is exr or png");
+  const std::vector<io::Output> outputs = parse_outputs(a.get("outputs", kDefaultOutputs));
 
   EngineOptions opt;
   opt.device = a.get("device");
@@ -90,19 +108,18 @@ int predict(const Args& a) {
     opt.resolution.longest_side = static_cast<int>(a.number("longest-side"));
   if (a.has("size"))
     std::tie(opt.resolution.fixed_width, opt.resolution.fixed_height) = parse_size(a.get("size"));
-  const cv::Mat image = read_rgb(a.positional[0]);
+  const cv::Mat image = io::read_rgb(a.positional[0]);
   const auto engine = Engine::create(a.get("model", default_model()), opt);
   const Prediction p = engine->predict(image, k);
-  write_prediction(p, out, format == "exr" ? MapFormat::kExr : MapFormat::kPng);
+  io::write_outputs(p, image, outputs, *map_format, out);
   const Geometry& g = p.geometry;
   std::cout << "model " << engine->info().model_id << " (version " << engine->info().model_version
             << ") on " << engine->info().device_name << "\nimage " << g.image_width << "x"
             << g.image_height << " -> network " << g.valid_width << "x" << g.valid_height
             << " (padded " << g.padded_width << "x" << g.padded_height
             << "), fx=" << g.network_intrinsics.fx << " fy=" << g.network_intrinsics.fy
-            << " cx=" << g.network_intrinsics.cx << " cy=" << g.network_intrinsics.cy
-            << "\nwrote inverse_depth, confidence, normals (" << format << ") and preview.png to "
-            << out << "\n";
+            << " cx=" << g.network_intrinsics.cx << " cy=" << g.network_intrinsics.cy << "\nwrote "
+            << a.get("outputs", kDefaultOutputs) << " (" << format << ") to " << out << "\n";
   return 0;
 }
 

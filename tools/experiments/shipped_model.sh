@@ -2,8 +2,8 @@
 # Trains the model camdepth ships (models/camdepth-small.safetensors) on rendered data over a
 # wide range of cameras, then evaluates it on the fixed synthetic test set of its model card.
 # usage: tools/experiments/shipped_model.sh RUN_DIR [--tiny]
-# Two phases: from scratch with a high learning rate, then a second cosine cycle at half of it
-# from the first phase's export. A killed run resumes where its last checkpoint left it when
+# Three phases: from scratch with a high learning rate, then a second cosine cycle at half of it
+# from the first phase's export, then a longer third cycle (warm restart) from the second's. A killed run resumes where its last checkpoint left it when
 # started again with the same RUN_DIR; a finished phase is not redone. --tiny is the CI
 # configuration: a few steps, to show that the recipe runs. The model is RUN_DIR/final.safetensors.
 set -euo pipefail
@@ -11,8 +11,8 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 run=${1:?usage: shipped_model.sh RUN_DIR [--tiny]}
 tiny=${2:-}
 bin=${CAMDEPTH_BIN:-$root/build}
-steps1=2400 steps2=1600
-if [[ $tiny == --tiny ]]; then steps1=3 steps2=2; fi
+steps1=2400 steps2=1600 steps3=3600
+if [[ $tiny == --tiny ]]; then steps1=3 steps2=2 steps3=2; fi
 
 # Every side from 160 to 640 px and aspect ratios from 0.5 to 2; each batch holds about the
 # pixels of four 256x192 images, so large sizes get small batches. Fields of view 40-100
@@ -31,5 +31,9 @@ if [[ ! -f $run/finetune/model.safetensors ]]; then
   "$bin/camdepth-train" --init-model "$run/model.safetensors" "${common[@]}" --steps "$steps2" \
     --lr 2e-4 --warmup 50 --seed 12 --out "$run/finetune"
 fi
-cp "$run/finetune/model.safetensors" "$run/final.safetensors"
+if [[ ! -f $run/phase3/model.safetensors ]]; then
+  "$bin/camdepth-train" --init-model "$run/finetune/model.safetensors" "${common[@]}" \
+    --steps "$steps3" --lr 3e-4 --warmup 50 --seed 13 --out "$run/phase3"
+fi
+cp "$run/phase3/model.safetensors" "$run/final.safetensors"
 "$root/tools/experiments/eval_shipped.sh" "$run/final.safetensors" "$run" ${tiny}

@@ -1,0 +1,39 @@
+#pragma once
+// camdepthd's configuration: one file of `key = value` lines (`#` starts a comment; the
+// shipped, commented example is deploy/camdepthd.conf), then command-line flags over it.
+#include <string>
+#include <vector>
+
+namespace camdepth::server {
+
+struct Config {
+  std::string listen_host = "127.0.0.1";
+  int listen_port = 8080;                   // 0: any free port (the log line says which)
+  std::string model;                        // model file; empty: the shipped model
+  std::vector<std::string> devices = {""};  // one worker per entry; "" = the best device
+  std::string cache_dir;                    // kernel binaries; empty: the engine's default
+  std::string token_file;                   // empty: no authentication
+  int longest_side = 0;                     // working resolution; 0: the model's default
+
+  long long max_body_bytes = 64ll << 20;
+  long long max_pixels = 25'000'000;  // per input image
+  int max_side = 16384;
+  int queue_depth = 64;     // queued requests before 503
+  int max_batch = 4;        // requests of one network size run as one batch
+  int batch_wait_ms = 5;    // how long a worker waits for a batch to fill
+  int deadline_ms = 30000;  // per request; a request header may lower it
+  int http_threads = 16;    // connections served at once
+  int retry_after_s = 1;    // in 503 responses
+};
+
+// Throws std::runtime_error naming the file, line and key on any bad line or value.
+Config parse_config(const std::string& text, const std::string& source, Config base = {});
+Config load_config(const std::string& path, Config base = {});
+// Applies one `key = value` (also used for flags: --listen is key listen).
+void set_key(Config& c, const std::string& key, const std::string& value);
+// Checks what parsing cannot: the model and token files can be read, limits are coherent.
+void check_config(const Config& c);
+
+std::string read_token(const std::string& path);  // the file's first line, trimmed
+
+}  // namespace camdepth::server

@@ -1,0 +1,202 @@
+// camdepthd: the depth service. Loads the model on each configured OpenCL device, serves
+// proto/openapi.yaml over HTTP, and runs as a systemd notify service (READY after warm-up,
+// watchdog, STOPPING on SIGTERM). Exit codes: 0 clean shutdown or valid config, 1 runtime
+// failure (device, model, socket), 2 bad command line or config.
+#include <pthread.h>
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "engine/engine.h"
+#include "engine/error.h"
+#include "server/config.h"
+#include "server/http.h"
+#include "server/scheduler.h"
+#include "server/service.h"
+#include "server/systemd.h"
+
+namespace camdepth::server {
+namespace {
+
+const char* kUsage = R"(usage: camdepthd [--config FILE] [--listen HOST:PORT] [--model FILE]
+                 [--device D[,D...]] [--cache-dir DIR] [--token-file FILE] [--KEY VALUE]...
+                 [--check-config]
+Every key of the config file (deploy/camdepthd.conf) is also a flag: --queue-depth 32 sets
+queue_depth. Flags override the file. --check-config validates and exits (0 valid, 2 not).
+)";
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct CommandLine {
+  Config config;
+  bool check_only = false;
+};
+
+CommandLine parse_command_line(int argc, char** argv) {
+  CommandLine cl;
+  std::string config_file;
+  std::vector<std::pair<std::string, std::string>> flags;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--check-config") {
+      cl.check_only = true;
+    } else if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (a.rfind("--", 0) == 0 && i + 1 < argc) {
+      std::string key = a.substr(2);
+      for (char& c : key)
+        if (c == '-') c = '_';
+      if (key == "config")
+        config_file = argv[++i];
+      else
+        flags.emplace_back(key, argv[++i]);
+    } else {
+      throw UsageError(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument " + a);
+    }
+  }
+  if (!config_file.empty()) cl.config = load_config(config_file);
+  for (const auto& [key, value] : flags) {
+    try {
+      set_key(cl.config, key, value);
+    } catch (const std::runtime_error& e) {
+      throw UsageError("--" + key + ": " + e.what());
+    }
+  }
+  if (cl.config.model.empty()) {
+    const char* env = std::getenv("CAMDEPTH_MODEL");
+    cl.config.model = env && *env ? env : CAMDEPTH_DEFAULT_MODEL;
+  }
+  return cl;
+}
+
+std::vector<std::unique_ptr<Engine>> load_engines(const Config& c) {
+  std::vector<std::unique_ptr<Engine>> engines;
+  for (const std::string& device : c.devices) {
+    EngineOptions opt;
+    opt.device = device;
+    opt.cache_dir = c.cache_dir;
+    opt.resolution.longest_side = c.longest_side;
+    opt.limits.max_pixels = c.max_pixels;
+    opt.limits.max_side = c.max_side;
+    engines.push_back(Engine::create(c.model, opt));
+    const EngineInfo& info = engines.back()->info();
+    std::fprintf(stderr, "camdepthd: model %s (version %s) on %s, kernels %s in %.2f s\n",
+                 info.model_id.c_str(), info.model_version.c_str(), info.device_name.c_str(),
+                 info.kernels_from_cache ? "from the cache" : "built", info.kernel_build_seconds);
+  }
+  return engines;
+}
+
+// Pings the systemd watchdog while the workers check in; a worker stuck longer than the
+// watchdog interval stops the pings and systemd restarts the service.
+void watchdog_loop(const std::atomic<bool>& stop, const std::atomic<Scheduler*>& scheduler) {
+  const auto interval = systemd::watchdog_interval();
+  if (!interval) return;
+  while (!stop.load()) {
+    const Scheduler* s = scheduler.load();
+    if (!s || Clock::now() - s->heartbeat() < 2 * *interval) systemd::notify("WATCHDOG=1");
+    std::this_thread::sleep_for(
+        std::min<std::chrono::microseconds>(*interval, std::chrono::milliseconds(500)));
+  }
+}
+
+int serve(const Config& config) {
+  // Signals go to one thread (sigwait below), not to whichever thread happens to run.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  Service service(config);
+  HttpOptions http;
+  http.max_body_bytes = config.max_body_bytes;
+  http.threads = config.http_threads;
+  HttpServer server(service.routes(), http, [&service](const std::string& e, int s, double t) {
+    service.metrics().request(e, s, t);
+  });
+  const int port = server.bind(config.listen_host, config.listen_port);
+  std::fprintf(stderr, "camdepthd: listening on http://%s:%d\n", config.listen_host.c_str(), port);
+  std::thread http_thread([&server] { server.serve(); });
+
+  std::atomic<Scheduler*> published{nullptr};
+  std::atomic<bool> stop_watchdog{false};
+  std::thread watchdog([&] { watchdog_loop(stop_watchdog, published); });
+  std::unique_ptr<Scheduler> scheduler;
+  int status = 0;
+  try {
+    SchedulerOptions so;
+    so.queue_depth = config.queue_depth;
+    so.max_batch = config.max_batch;
+    so.batch_wait = std::chrono::milliseconds(config.batch_wait_ms);
+    scheduler = std::make_unique<Scheduler>(
+        load_engines(config), so, [&service](int n, double s, const std::vector<double>& q) {
+          service.metrics().batch(n, s, q);
+        });
+    const Architecture& a = scheduler->engine().architecture();
+    const int side = config.longest_side > 0 ? config.longest_side : a.default_longest_side;
+    scheduler->warm_up(side, side * 3 / 4,
+                       Intrinsics{side * 0.8, side * 0.8, side / 2.0, side * 3 / 8.0});
+    published.store(scheduler.get());
+    service.set_scheduler(scheduler.get());
+    std::fprintf(stderr, "camdepthd: ready\n");
+    systemd::notify("READY=1\nSTATUS=serving");
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::fprintf(stderr, "camdepthd: %s, finishing the requests in flight\n",
+                 sig == SIGTERM ? "SIGTERM" : "SIGINT");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "camdepthd: %s\n", e.what());
+    status = 1;
+  }
+  systemd::notify("STOPPING=1");
+  service.set_draining();
+  server.stop();  // stops accepting; answers the requests already accepted
+  http_thread.join();
+  if (scheduler) scheduler->shutdown();
+  stop_watchdog.store(true);
+  watchdog.join();
+  std::fprintf(stderr, "camdepthd: stopped\n");
+  return status;
+}
+
+}  // namespace
+}  // namespace camdepth::server
+
+int main(int argc, char** argv) {
+  using namespace camdepth::server;
+  // OpenCV decodes EXR only when asked to, before its first image call.
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  CommandLine cl;
+  try {
+    cl = parse_command_line(argc, argv);
+    check_config(cl.config);
+  } catch (const std::exception& e) {
+    std::cerr << "camdepthd: " << e.what() << "\n";
+    if (dynamic_cast<const UsageError*>(&e)) std::cerr << kUsage;
+    return 2;
+  }
+  if (cl.check_only) {
+    std::cout << "camdepthd: the configuration is valid\n";
+    return 0;
+  }
+  // A backstop behind the declared-size check: OpenCV refuses to decode anything larger.
+  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(cl.config.max_pixels).c_str(), 1);
+  try {
+    return serve(cl.config);
+  } catch (const std::exception& e) {
+    std::cerr << "camdepthd: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,151 @@
+#include "server/scheduler.h"
+
+#include <algorithm>
+
+namespace camdepth::server {
+
+struct Scheduler::Job {
+  cv::Mat image;
+  Intrinsics k;
+  std::tuple<int, int> network_size;  // jobs batch together when their padded sizes match
+  Clock::time_point enqueued, deadline;
+  std::promise<JobResult> result;
+};
+
+Scheduler::Scheduler(std::vector<std::unique_ptr<Engine>> engines, SchedulerOptions options,
+                     BatchObserver observer)
+    : engines_(std::move(engines)), options_(options), observer_(std::move(observer)) {
+  beats_.assign(engines_.size(), Clock::now());
+}
+
+Scheduler::~Scheduler() { shutdown(); }
+
+void Scheduler::warm_up(int width, int height, const Intrinsics& k) {
+  const cv::Mat grey(height, width, CV_8UC3, cv::Scalar(128, 128, 128));
+  for (const auto& e : engines_) e->predict(grey, k);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (stopping_) return;
+  for (size_t i = 0; i < engines_.size(); ++i) workers_.emplace_back([this, i] { work(i); });
+  accepting_ = true;
+}
+
+std::future<JobResult> Scheduler::submit(const cv::Mat& rgb, const Intrinsics& k,
+                                         Clock::time_point deadline) {
+  auto job = std::make_unique<Job>();
+  job->image = rgb;
+  job->k = k;
+  const Geometry g = engines_.front()->geometry_for(rgb.cols, rgb.rows, k);
+  job->network_size = {g.padded_width, g.padded_height};
+  job->enqueued = Clock::now();
+  job->deadline = deadline;
+  std::future<JobResult> f = job->result.get_future();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!accepting_)
+      throw NotAccepting(stopping_ ? "the service is shutting down" : "the model is not ready");
+    if (static_cast<int>(queue_.size()) >= options_.queue_depth)
+      throw QueueFull("the request queue is full (" + std::to_string(options_.queue_depth) +
+                      " requests)");
+    queue_.push_back(std::move(job));
+  }
+  wake_.notify_one();
+  return f;
+}
+
+std::vector<std::unique_ptr<Scheduler::Job>> Scheduler::take_batch(
+    std::unique_lock<std::mutex>& lock, size_t worker) {
+  std::vector<std::unique_ptr<Job>> batch;
+  while (batch.empty()) {
+    beats_[worker] = Clock::now();
+    if (queue_.empty()) {
+      if (stopping_) return batch;
+      wake_.wait_for(lock, std::chrono::milliseconds(250));
+      continue;
+    }
+    batch.push_back(std::move(queue_.front()));
+    queue_.pop_front();
+    if (batch.front()->deadline < Clock::now()) {
+      batch.front()->result.set_exception(std::make_exception_ptr(
+          DeadlineExceeded("the deadline passed while the request was queued")));
+      batch.clear();
+    }
+  }
+  // Fill the batch with queued jobs of the same network size, waiting a little for more.
+  const auto fill_until = Clock::now() + options_.batch_wait;
+  while (static_cast<int>(batch.size()) < options_.max_batch) {
+    const auto same = std::find_if(queue_.begin(), queue_.end(), [&](const auto& j) {
+      return j->network_size == batch.front()->network_size && j->deadline >= Clock::now();
+    });
+    if (same != queue_.end()) {
+      batch.push_back(std::move(*same));
+      queue_.erase(same);
+      continue;
+    }
+    if (stopping_ || wake_.wait_until(lock, fill_until) == std::cv_status::timeout) break;
+  }
+  return batch;
+}
+
+void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch) {
+  const auto start = Clock::now();
+  std::vector<cv::Mat> images;
+  std::vector<Intrinsics> ks;
+  std::vector<double> waits;
+  for (const auto& j : batch) {
+    images.push_back(j->image);
+    ks.push_back(j->k);
+    waits.push_back(std::chrono::duration<double>(start - j->enqueued).count());
+  }
+  try {
+    std::vector<Prediction> out = engines_[worker]->predict_batch(images, ks);
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    for (size_t i = 0; i < batch.size(); ++i)
+      batch[i]->result.set_value(JobResult{std::move(out[i]), waits[i], seconds,
+                                           static_cast<int>(batch.size()),
+                                           engines_[worker]->info().device_name});
+    if (observer_) observer_(static_cast<int>(batch.size()), seconds, waits);
+  } catch (...) {
+    for (auto& j : batch) j->result.set_exception(std::current_exception());
+  }
+}
+
+void Scheduler::work(size_t worker) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    std::vector<std::unique_ptr<Job>> batch = take_batch(lock, worker);
+    if (batch.empty()) return;  // stopping and nothing left
+    lock.unlock();
+    run_batch(worker, std::move(batch));
+    lock.lock();
+    beats_[worker] = Clock::now();
+  }
+}
+
+void Scheduler::shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    accepting_ = false;
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : workers_)
+    if (t.joinable()) t.join();
+  workers_.clear();
+}
+
+bool Scheduler::ready() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return accepting_;
+}
+
+int Scheduler::depth() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<int>(queue_.size());
+}
+
+Clock::time_point Scheduler::heartbeat() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return *std::min_element(beats_.begin(), beats_.end());
+}
+
+}  // namespace camdepth::server

@@ -1,0 +1,95 @@
+#pragma once
+// The request queue and its workers: every lock of camdepthd lives here.
+//
+// A bounded FIFO of jobs; one worker thread per engine (one engine per OpenCL device in use).
+// A worker takes the oldest job and, when more jobs of the same network input size are queued,
+// runs up to max_batch of them as one batch, waiting at most batch_wait for the batch to fill.
+// A job whose deadline passes in the queue is failed without running. shutdown() stops
+// accepting, lets the workers finish every queued job, and joins them.
+//
+// Thread-safety: submit(), depth(), ready() and the heartbeat may be called from any thread.
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "engine/engine.h"
+
+namespace camdepth::server {
+
+using Clock = std::chrono::steady_clock;
+
+struct JobResult {
+  Prediction prediction;
+  double queue_seconds = 0, inference_seconds = 0;
+  int batch_size = 0;
+  std::string device;
+};
+
+struct QueueFull : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+struct NotAccepting : std::runtime_error {  // shutting down, or not warmed up yet
+  using std::runtime_error::runtime_error;
+};
+struct DeadlineExceeded : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct SchedulerOptions {
+  int queue_depth = 64;
+  int max_batch = 4;
+  std::chrono::milliseconds batch_wait{5};
+};
+
+// Called by a worker after each batch, for metrics: batch size, inference seconds, and the
+// queue seconds of each job.
+using BatchObserver = std::function<void(int, double, const std::vector<double>&)>;
+
+class Scheduler {
+ public:
+  Scheduler(std::vector<std::unique_ptr<Engine>> engines, SchedulerOptions options,
+            BatchObserver observer);
+  ~Scheduler();
+
+  // Runs one inference per engine so that every plan and kernel is built, then accepts jobs.
+  void warm_up(int width, int height, const Intrinsics& k);
+
+  // Throws QueueFull or NotAccepting. The image must stay untouched until the future is ready
+  // (the job holds a shallow copy). The future throws DeadlineExceeded, or what the engine threw.
+  std::future<JobResult> submit(const cv::Mat& rgb, const Intrinsics& k,
+                                Clock::time_point deadline);
+
+  void shutdown();  // idempotent
+  bool ready() const;
+  int depth() const;
+  // The last time every worker was seen alive (idle workers check in every 250 ms).
+  Clock::time_point heartbeat() const;
+  const Engine& engine() const { return *engines_.front(); }
+  const std::vector<std::unique_ptr<Engine>>& engines() const { return engines_; }
+
+ private:
+  struct Job;
+  void work(size_t worker);
+  std::vector<std::unique_ptr<Job>> take_batch(std::unique_lock<std::mutex>& lock, size_t worker);
+  void run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch);
+
+  std::vector<std::unique_ptr<Engine>> engines_;
+  SchedulerOptions options_;
+  BatchObserver observer_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::unique_ptr<Job>> queue_;
+  bool accepting_ = false, stopping_ = false;
+  std::vector<Clock::time_point> beats_;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace camdepth::server

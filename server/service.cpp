@@ -1,0 +1,236 @@
+#include "server/service.h"
+
+#include <nlohmann/json.hpp>
+
+#include "engine/error.h"
+#include "io/images.h"
+#include "io/maps.h"
+#include "proto/wire.h"
+#include "server/predict_request.h"
+
+namespace camdepth::server {
+namespace {
+
+using nlohmann::json;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+json size_json(int w, int h) { return {{"width", w}, {"height", h}}; }
+
+}  // namespace
+
+Service::Service(Config config) : config_(std::move(config)) {
+  if (!config_.token_file.empty()) token_ = read_token(config_.token_file);
+}
+
+std::vector<Route> Service::routes() {
+  auto bind = [this](void (Service::*m)(const HttpRequest&, HttpResponse&)) {
+    return [this, m](const HttpRequest& r, HttpResponse& res) { (this->*m)(r, res); };
+  };
+  return {
+      {"POST", "/v1/predict", "predict", bind(&Service::predict)},
+      {"POST", "/predict", "predict", bind(&Service::predict)},
+      {"GET", "/v1/model", "model", bind(&Service::model)},
+      {"GET", "/v1/health/live", "live", bind(&Service::live)},
+      {"GET", "/v1/health/ready", "ready", bind(&Service::ready)},
+      {"GET", "/metrics", "metrics", bind(&Service::prometheus)},
+  };
+}
+
+void Service::authorize(const HttpRequest& r) const {
+  if (token_.empty()) return;
+  if (r.header("authorization") == "Bearer " + token_) return;
+  throw HttpError(401, "unauthorized", "Unauthorized",
+                  r.header("authorization").empty() ? "a bearer token is required"
+                                                    : "the bearer token is wrong",
+                  {{"WWW-Authenticate", "Bearer realm=\"camdepth\""}});
+}
+
+Scheduler& Service::ready_scheduler() const {
+  Scheduler* s = scheduler_.load();
+  const std::map<std::string, std::string> retry = {
+      {"Retry-After", std::to_string(config_.retry_after_s)}};
+  if (draining_.load())
+    throw HttpError(503, "unavailable", "Service Unavailable", "the service is shutting down",
+                    retry);
+  if (!s || !s->ready())
+    throw HttpError(503, "unavailable", "Service Unavailable", "the model is not ready yet", retry);
+  return *s;
+}
+
+Clock::time_point Service::deadline_of(const HttpRequest& r, Clock::time_point arrival) const {
+  int ms = config_.deadline_ms;
+  const std::string sent = r.header("x-deadline-ms");
+  if (!sent.empty()) {
+    char* end = nullptr;
+    const long v = std::strtol(sent.c_str(), &end, 10);
+    if (*end != '\0' || v <= 0)
+      throw HttpError(400, "malformed-request", "Bad Request",
+                      std::string(proto::kDeadlineHeader) + " must be a positive integer");
+    ms = static_cast<int>(std::min<long>(v, ms));
+  }
+  return arrival + std::chrono::milliseconds(ms);
+}
+
+void Service::predict(const HttpRequest& r, HttpResponse& res) {
+  const auto arrival = Clock::now();
+  authorize(r);
+  Scheduler& scheduler = ready_scheduler();
+  const Clock::time_point deadline = deadline_of(r, arrival);
+  const PredictRequest req = parse_predict(r);
+
+  Limits limits;
+  limits.max_pixels = config_.max_pixels;
+  limits.max_side = config_.max_side;
+  const cv::Size declared = io::declared_size(req.image);
+  auto check_size = [&](int w, int h) {
+    if (w > limits.max_side || h > limits.max_side ||
+        static_cast<long long>(w) * h > limits.max_pixels)
+      throw HttpError(413, "too-large", "Content Too Large",
+                      "the image is " + std::to_string(w) + "x" + std::to_string(h) +
+                          ", over the limit of " + std::to_string(limits.max_pixels) +
+                          " pixels and " + std::to_string(limits.max_side) + " per side");
+  };
+  check_size(declared.width, declared.height);
+  cv::Mat image;
+  try {
+    image = io::decode_rgb(req.image, "image");
+  } catch (const Error& e) {
+    throw HttpError(400, "undecodable-image", "Undecodable image", e.what());
+  }
+  check_size(image.cols, image.rows);
+  res.log_note = std::to_string(image.cols) + "x" + std::to_string(image.rows);
+  try {
+    validate_intrinsics(req.k, image.cols, image.rows, limits);
+  } catch (const Error& e) {
+    throw HttpError(422, "invalid-intrinsics", "Invalid intrinsics", e.what());
+  }
+
+  std::future<JobResult> pending;
+  const std::map<std::string, std::string> retry = {
+      {"Retry-After", std::to_string(config_.retry_after_s)}};
+  try {
+    pending = scheduler.submit(image, req.k, deadline);
+  } catch (const QueueFull& e) {
+    throw HttpError(503, "queue-full", "Service Unavailable", e.what(), retry);
+  } catch (const NotAccepting& e) {
+    throw HttpError(503, "unavailable", "Service Unavailable", e.what(), retry);
+  }
+  if (pending.wait_until(deadline) != std::future_status::ready)
+    throw HttpError(504, "deadline-exceeded", "Deadline exceeded",
+                    "no result within the request's deadline");
+  JobResult result;
+  try {
+    result = pending.get();
+  } catch (const DeadlineExceeded& e) {
+    throw HttpError(504, "deadline-exceeded", "Deadline exceeded", e.what());
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::kInvalidArgument) throw;
+    throw HttpError(422, "invalid-input", "Invalid input", e.what());
+  }
+
+  std::vector<io::EncodedOutput> encoded;
+  for (const io::Output o : req.outputs)
+    encoded.push_back(io::encode(result.prediction, image, o, req.format));
+  const double total = seconds_since(arrival);
+  const std::string timing = "queue;dur=" + std::to_string(result.queue_seconds * 1000) +
+                             ", inference;dur=" + std::to_string(result.inference_seconds * 1000) +
+                             ", total;dur=" + std::to_string(total * 1000);
+  res.headers["Server-Timing"] = timing;
+  if (req.raw_media_type) {
+    res.content_type = *req.raw_media_type;
+    res.body = std::move(encoded.front().bytes);
+    return;
+  }
+  const Geometry& g = result.prediction.geometry;
+  const EngineInfo& info = scheduler.engine().info();
+  json outputs = json::object();
+  for (const io::EncodedOutput& e : encoded) {
+    const io::OutputInfo& oi = io::info(e.output);
+    outputs[oi.name] = {{"format", e.format},
+                        {"media_type", e.media_type},
+                        {"unit", oi.unit},
+                        {"scale", e.scale},
+                        {"width", e.width},
+                        {"height", e.height},
+                        {"data", proto::base64_encode(e.bytes)}};
+  }
+  const json body = {{"request_id", r.id},
+                     {"model", {{"id", info.model_id}, {"version", info.model_version}}},
+                     {"device", result.device},
+                     {"image", size_json(image.cols, image.rows)},
+                     {"intrinsics",
+                      {{"received", proto::intrinsics_json(g.image_intrinsics)},
+                       {"network", proto::intrinsics_json(g.network_intrinsics)}}},
+                     {"network_input",
+                      {{"width", g.valid_width},
+                       {"height", g.valid_height},
+                       {"padded_width", g.padded_width},
+                       {"padded_height", g.padded_height}}},
+                     {"batch_size", result.batch_size},
+                     {"outputs", outputs},
+                     {"timings",
+                      {{"queue_seconds", result.queue_seconds},
+                       {"inference_seconds", result.inference_seconds},
+                       {"total_seconds", seconds_since(arrival)}}}};
+  res.body = body.dump();
+}
+
+void Service::model(const HttpRequest& r, HttpResponse& res) {
+  authorize(r);
+  const Engine& engine = ready_scheduler().engine();
+  const EngineInfo& info = engine.info();
+  const Architecture& a = engine.architecture();
+  json outputs = json::array();
+  for (const io::OutputInfo& oi : io::output_table())
+    outputs.push_back({{"name", oi.name}, {"unit", oi.unit}, {"png_scale", oi.png_scale}});
+  json devices = json::array();
+  for (const auto& e : ready_scheduler().engines())
+    devices.push_back({{"name", e->info().device_name}, {"type", e->info().device_type}});
+  res.body = json{
+      {"id", info.model_id},
+      {"version", info.model_version},
+      {"architecture",
+       {{"name", a.name},
+        {"parameters", info.parameters},
+        {"camconv", a.camconv},
+        {"levels", a.levels()},
+        {"focal_normalization",
+         a.focal_normalization ? json(*a.focal_normalization) : json(nullptr)},
+        {"size_multiple", a.size_multiple}}},
+      {"working_resolution",
+       {{"longest_side",
+         config_.longest_side > 0 ? config_.longest_side : a.default_longest_side}}},
+      {"limits",
+       {{"max_body_bytes", config_.max_body_bytes},
+        {"max_pixels", config_.max_pixels},
+        {"max_side", config_.max_side},
+        {"queue_depth", config_.queue_depth},
+        {"max_batch", config_.max_batch},
+        {"batch_wait_ms", config_.batch_wait_ms},
+        {"deadline_ms", config_.deadline_ms}}},
+      {"outputs", outputs},
+      {"formats", {"exr", "png"}},
+      {"devices",
+       devices}}.dump();
+}
+
+void Service::live(const HttpRequest&, HttpResponse& res) { res.body = R"({"status":"live"})"; }
+
+void Service::ready(const HttpRequest&, HttpResponse& res) {
+  ready_scheduler();
+  res.body = R"({"status":"ready"})";
+}
+
+void Service::prometheus(const HttpRequest&, HttpResponse& res) {
+  Scheduler* s = scheduler_.load();
+  std::vector<std::string> devices;
+  if (s)
+    for (const auto& e : s->engines()) devices.push_back(e->info().device_name);
+  res.content_type = "text/plain; version=0.0.4";
+  res.body = metrics_.render(s ? s->depth() : 0, s && s->ready() && !draining_.load(), devices);
+}
+
+}  // namespace camdepth::server

@@ -1,0 +1,44 @@
+#pragma once
+// The endpoints of camdepthd (proto/openapi.yaml) and their one route table. The service
+// starts without a model: until set_scheduler() publishes one that has warmed up, predict and
+// model answer 503 and readiness fails, while liveness and metrics answer.
+//
+// Thread-safety: the handlers run on the HTTP threads, any number at once.
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "server/config.h"
+#include "server/http.h"
+#include "server/metrics.h"
+#include "server/scheduler.h"
+
+namespace camdepth::server {
+
+class Service {
+ public:
+  explicit Service(Config config);
+  std::vector<Route> routes();
+  void set_scheduler(Scheduler* s) { scheduler_.store(s); }
+  void set_draining() { draining_.store(true); }
+  Metrics& metrics() { return metrics_; }
+
+ private:
+  void predict(const HttpRequest& r, HttpResponse& res);
+  void model(const HttpRequest& r, HttpResponse& res);
+  void live(const HttpRequest& r, HttpResponse& res);
+  void ready(const HttpRequest& r, HttpResponse& res);
+  void prometheus(const HttpRequest& r, HttpResponse& res);
+
+  void authorize(const HttpRequest& r) const;
+  Scheduler& ready_scheduler() const;  // throws 503 when not ready
+  Clock::time_point deadline_of(const HttpRequest& r, Clock::time_point arrival) const;
+
+  Config config_;
+  std::string token_;
+  Metrics metrics_;
+  std::atomic<Scheduler*> scheduler_{nullptr};
+  std::atomic<bool> draining_{false};
+};
+
+}  // namespace camdepth::server
