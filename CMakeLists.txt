@@ -27,6 +27,9 @@ find_package(OpenCL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
+# Every command lands in the top of the build tree: build/camdepthd, build/camdepth-client.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Kernels: every kernels/*.cl is embedded into the library at build time.
 file(GLOB CAMDEPTH_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
@@ -67,7 +70,7 @@ target_link_libraries(camdepth_engine PUBLIC OpenCL::OpenCL opencv_core opencv_i
 target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
 
 # Image and map files: decoding inputs, encoding outputs (the commands, the daemon, the client).
-add_library(camdepth_io STATIC io/images.cpp io/maps.cpp)
+add_library(camdepth_io STATIC io/images.cpp io/maps.cpp io/outputs.cpp)
 target_link_libraries(camdepth_io PUBLIC camdepth_engine opencv_imgcodecs)
 
 # Data: the renderer and the data set readers (OpenCV only; no libtorch).
@@ -87,23 +90,22 @@ target_link_libraries(camdepth_data PUBLIC camdepth_engine camdepth_io)
 add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/synth.cpp tools/camdepth/eval.cpp tools/camdepth/consistency.cpp
                tools/camdepth/compare.cpp eval/metrics.cpp)
 target_link_libraries(camdepth PRIVATE camdepth_engine camdepth_data opencv_imgcodecs)
+install(TARGETS camdepth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set(CAMDEPTH_SHIPPED_MODEL ${CMAKE_SOURCE_DIR}/models/camdepth-small.safetensors)
-target_compile_definitions(camdepth PRIVATE CAMDEPTH_DEFAULT_MODEL="${CAMDEPTH_SHIPPED_MODEL}")
+set_source_files_properties(engine/model.cpp PROPERTIES COMPILE_DEFINITIONS
+                            CAMDEPTH_SOURCE_MODEL="${CAMDEPTH_SHIPPED_MODEL}")
 
 # The HTTP contract's shared pieces (base64, intrinsics JSON, problem types).
 add_library(camdepth_proto STATIC proto/wire.cpp)
 target_include_directories(camdepth_proto PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(camdepth_proto PUBLIC nlohmann_json::nlohmann_json)
 
-# The daemon. cpp-httplib is Debian's compiled library; its flags come from pkg-config.
+# cpp-httplib is Debian's compiled library; its flags come from pkg-config.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-add_executable(camdepthd server/main.cpp server/config.cpp server/http.cpp server/metrics.cpp
-               server/predict_request.cpp server/scheduler.cpp server/service.cpp
-               server/systemd.cpp)
-target_link_libraries(camdepthd PRIVATE camdepth_engine camdepth_io camdepth_proto
-                      PkgConfig::HTTPLIB)
-target_compile_definitions(camdepthd PRIVATE CAMDEPTH_DEFAULT_MODEL="${CAMDEPTH_SHIPPED_MODEL}")
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(deploy)
 
 # Training (libtorch; never linked by the engine, the commands or the daemon).
 if(CAMDEPTH_BUILD_TRAINING)

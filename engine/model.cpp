@@ -1,7 +1,9 @@
 #include "engine/model.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <random>
 #include <set>
 
@@ -143,6 +145,18 @@ std::map<std::string, ConvWeights> Model::folded() const {
     out[nd.name] = std::move(cw);
   }
   return out;
+}
+
+std::string shipped_model_path() {
+  if (const char* env = std::getenv("CAMDEPTH_MODEL"); env && *env) return env;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share" / "camdepth" / "models" /
+                           "camdepth-small.safetensors";
+    if (std::filesystem::is_regular_file(installed, ec)) return installed.string();
+  }
+  return CAMDEPTH_SOURCE_MODEL;
 }
 
 }  // namespace camdepth

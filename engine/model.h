@@ -32,4 +32,9 @@ struct Model {
   std::map<std::string, ConvWeights> folded() const;
 };
 
+// The model camdepth ships: $CAMDEPTH_MODEL if set; else, for an installed binary,
+// <prefix>/share/camdepth/models/camdepth-small.safetensors beside its bin/; else the source
+// tree's models/camdepth-small.safetensors.
+std::string shipped_model_path();
+
 }  // namespace camdepth

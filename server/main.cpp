@@ -16,6 +16,7 @@
 
 #include "engine/engine.h"
 #include "engine/error.h"
+#include "engine/model.h"
 #include "server/config.h"
 #include "server/http.h"
 #include "server/scheduler.h"
@@ -72,10 +73,7 @@ CommandLine parse_command_line(int argc, char** argv) {
       throw UsageError("--" + key + ": " + e.what());
     }
   }
-  if (cl.config.model.empty()) {
-    const char* env = std::getenv("CAMDEPTH_MODEL");
-    cl.config.model = env && *env ? env : CAMDEPTH_DEFAULT_MODEL;
-  }
+  if (cl.config.model.empty()) cl.config.model = shipped_model_path();
   return cl;
 }
 

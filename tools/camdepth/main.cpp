@@ -66,11 +66,6 @@ std::vector<io::Output> parse_outputs(const std::string& list) {
   return outputs;
 }
 
-std::string default_model() {
-  if (const char* m = std::getenv("CAMDEPTH_MODEL"); m && *m) return m;
-  return CAMDEPTH_DEFAULT_MODEL;
-}
-
 int devices() {
   const auto list = list_devices();
   for (const DeviceInfo& d : list)
@@ -109,7 +104,7 @@ int predict(const Args& a) {
   if (a.has("size"))
     std::tie(opt.resolution.fixed_width, opt.resolution.fixed_height) = parse_size(a.get("size"));
   const cv::Mat image = io::read_rgb(a.positional[0]);
-  const auto engine = Engine::create(a.get("model", default_model()), opt);
+  const auto engine = Engine::create(a.get("model", shipped_model_path()), opt);
   const Prediction p = engine->predict(image, k);
   io::write_outputs(p, image, outputs, *map_format, out);
   const Geometry& g = p.geometry;

@@ -1,0 +1,34 @@
+# The client library (a shared library with no engine inside: OpenCV core and imgcodecs,
+# cpp-httplib) and the camdepth-client command. Installed as a CMake package:
+# find_package(camdepth) + target_link_libraries(app PRIVATE camdepth::client).
+add_library(camdepth_client SHARED client.cpp ${CMAKE_SOURCE_DIR}/io/outputs.cpp
+            ${CMAKE_SOURCE_DIR}/proto/wire.cpp)
+set_target_properties(camdepth_client PROPERTIES
+  OUTPUT_NAME camdepth-client VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME client)
+target_include_directories(camdepth_client PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(camdepth_client PUBLIC opencv_core
+                      PRIVATE opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+                      PkgConfig::HTTPLIB)
+add_library(camdepth::client ALIAS camdepth_client)
+
+add_executable(camdepth-client main.cpp camera_info.cpp)
+target_link_libraries(camdepth-client PRIVATE camdepth_client)
+
+install(TARGETS camdepth_client EXPORT camdepthTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES client.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/camdepth)
+install(TARGETS camdepth-client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(CAMDEPTH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/camdepth)
+install(EXPORT camdepthTargets NAMESPACE camdepth:: DESTINATION ${CAMDEPTH_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(camdepthConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/camdepthConfig.cmake INSTALL_DESTINATION ${CAMDEPTH_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/camdepthConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camdepthConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/camdepthConfigVersion.cmake
+        DESTINATION ${CAMDEPTH_CMAKE_DIR})
+install(FILES example/example.cpp example/CMakeLists.txt
+        DESTINATION ${CMAKE_INSTALL_DOCDIR}/client-example)

@@ -1,0 +1,79 @@
+#include "client/camera_info.h"
+
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <sstream>
+#include <vector>
+
+namespace camdepth::cli {
+namespace {
+
+// The nine values of a 3x3 camera matrix in a node: an opencv-matrix, a ROS {rows, cols, data}
+// map, or a plain sequence.
+bool matrix_values(const cv::FileNode& n, std::vector<double>& v) {
+  if (n.empty()) return false;
+  if (n.isMap() && !n["data"].empty() && n["dt"].empty()) return matrix_values(n["data"], v);
+  if (n.isMap()) {
+    cv::Mat m;
+    n >> m;
+    if (m.total() != 9) return false;
+    m.convertTo(m, CV_64F);
+    v.assign(m.begin<double>(), m.end<double>());
+    return true;
+  }
+  if (!n.isSeq() || n.size() != 9) return false;
+  v.clear();
+  for (const cv::FileNode& e : n) v.push_back(e.real());
+  return true;
+}
+
+int first_int(const cv::FileStorage& fs, std::initializer_list<const char*> keys) {
+  for (const char* k : keys)
+    if (!fs[k].empty() && fs[k].isInt()) return static_cast<int>(fs[k]);
+  return 0;
+}
+
+}  // namespace
+
+CalibratedCamera read_camera_info(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the camera info file");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  const bool xml = text.find("<?xml") != std::string::npos;
+  const bool json_text = !text.empty() && text.find_first_not_of(" \t\r\n") != std::string::npos &&
+                         text[text.find_first_not_of(" \t\r\n")] == '{';
+  int flags = cv::FileStorage::READ | cv::FileStorage::MEMORY;
+  if (!xml && !json_text) {
+    // ROS files are plain YAML; OpenCV's reader wants its directive first.
+    if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
+    flags |= cv::FileStorage::FORMAT_YAML;
+  }
+  cv::FileStorage fs;
+  try {
+    fs.open(text, flags);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(path + ": not a YAML, XML or JSON calibration file");
+  }
+  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot parse the camera info file");
+  std::vector<double> m;
+  bool found = false;
+  for (const char* key : {"camera_matrix", "cameraMatrix", "K", "k", "intrinsics"})
+    if (matrix_values(fs[key], m)) {
+      found = true;
+      break;
+    }
+  if (!found)
+    throw std::runtime_error(path + ": no 3x3 camera matrix (camera_matrix, cameraMatrix, K or k)");
+  CalibratedCamera c;
+  // Calibration tools put pixel centres at integer coordinates; camdepth puts them at i + 0.5.
+  c.k = {m[0], m[4], m[2] + 0.5, m[5] + 0.5};
+  c.width = first_int(fs, {"image_width", "width", "imageWidth"});
+  c.height = first_int(fs, {"image_height", "height", "imageHeight"});
+  if (!(c.k.fx > 0) || !(c.k.fy > 0))
+    throw std::runtime_error(path + ": the camera matrix has no positive focal lengths");
+  return c;
+}
+
+}  // namespace camdepth::cli

@@ -1,0 +1,241 @@
+// camdepth-client: the command-line client of camdepthd.
+// Exit codes: 0 every image done; 1 the server refused or failed at least one image;
+// 2 usage or invalid local input (arguments, camera info, unreadable image);
+// 3 no connection to the server; 4 an output could not be written.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "client/camera_info.h"
+#include "client/client.h"
+#include "tools/camdepth/args.h"
+
+namespace camdepth::cli {
+namespace {
+
+const char* kUsage = R"(usage:
+  camdepth-client predict IMAGE... (--f F | --fx FX --fy FY) --cx CX --cy CY | --camera-info FILE
+                  --out DIR [--outputs NAME,...] [--format exr|png] [--concurrency N]
+                  [--deadline-ms MS] [--server URL] [--token-file FILE] [--timeout S]
+  camdepth-client health [--server URL]
+  camdepth-client model [--server URL] [--token-file FILE]
+Outputs of IMAGE go to DIR/<IMAGE's name without extension>/<output>.<exr|png|ply>.
+--server defaults to $CAMDEPTH_SERVER, else http://127.0.0.1:8080.
+Exit codes: 0 ok, 1 server error for some image, 2 usage or bad local input,
+3 no connection to the server, 4 cannot write an output.
+)";
+
+constexpr int kServerError = 1, kBadInput = 2, kNoConnection = 3, kWriteError = 4;
+
+std::string read_token_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError(path + ": cannot read the token file");
+  std::string token;
+  std::getline(in, token);
+  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+  return token;
+}
+
+std::unique_ptr<Client> connect(const Args& a) {
+  ClientOptions o;
+  const char* env = std::getenv("CAMDEPTH_SERVER");
+  o.url = a.get("server", env && *env ? env : o.url);
+  if (a.has("token-file")) o.token = read_token_file(a.get("token-file"));
+  if (a.has("timeout")) o.timeout_s = a.number("timeout");
+  std::unique_ptr<Client> c;
+  const Status s = Client::Create(o, &c);
+  if (!s.ok()) throw UsageError(s.message());
+  return c;
+}
+
+int status_exit(const Status& s) { return s.http_status == 0 ? kNoConnection : kServerError; }
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError(path + ": cannot read the image");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+CameraIntrinsics intrinsics(const Args& a) {
+  if (a.has("camera-info")) {
+    if (a.has("f") || a.has("fx") || a.has("cx"))
+      throw UsageError("give --camera-info or --f/--cx/--cy, not both");
+    try {
+      return read_camera_info(a.get("camera-info")).k;
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());
+    }
+  }
+  CameraIntrinsics k;
+  if (a.has("f")) {
+    if (a.has("fx") || a.has("fy")) throw UsageError("give --f or --fx/--fy, not both");
+    k.fx = k.fy = a.number("f");
+  } else {
+    if (!a.has("fx") || !a.has("fy")) throw UsageError("--f (or --fx and --fy) is required");
+    k.fx = a.number("fx");
+    k.fy = a.number("fy");
+  }
+  k.cx = a.number("cx");
+  k.cy = a.number("cy");
+  return k;
+}
+
+// Writes the server's files as they came: no re-encoding.
+bool write_outputs(const PredictResult& r, const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return false;
+  for (const auto& [name, file] : r.outputs) {
+    std::ofstream out(dir / (name + "." + file.format), std::ios::binary);
+    out.write(file.bytes.data(), static_cast<std::streamsize>(file.bytes.size()));
+    if (!out) return false;
+  }
+  return true;
+}
+
+class Progress {
+ public:
+  explicit Progress(size_t total) : total_(total), tty_(isatty(fileno(stderr))) {}
+  void done(const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++done_;
+    if (!line.empty()) std::fprintf(stderr, "%s%s\n", tty_ ? "\r\033[K" : "", line.c_str());
+    if (!tty_) return;
+    const int width = 30, filled = static_cast<int>(width * done_ / std::max<size_t>(total_, 1));
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), done_, total_);
+    if (done_ == total_) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::mutex mutex_;
+  size_t total_, done_ = 0;
+  bool tty_;
+};
+
+int predict(const Args& a) {
+  a.only({"f", "fx", "fy", "cx", "cy", "camera-info", "out", "outputs", "format", "concurrency",
+          "deadline-ms", "server", "token-file", "timeout"});
+  if (a.positional.empty()) throw UsageError("predict needs at least one IMAGE");
+  const CameraIntrinsics k = intrinsics(a);
+  const std::filesystem::path out = a.need("out");
+  PredictOptions options;
+  options.format = a.get("format", "exr");
+  if (options.format != "exr" && options.format != "png")
+    throw UsageError("--format is exr or png");
+  if (a.has("outputs")) {
+    std::stringstream s(a.get("outputs"));
+    for (std::string n; std::getline(s, n, ',');) options.outputs.push_back(n);
+  }
+  if (a.has("deadline-ms")) options.deadline_ms = a.integer("deadline-ms", 1, 3600000);
+  const int concurrency = a.has("concurrency") ? a.integer("concurrency", 1, 256) : 4;
+  // Two images with one name would write into one folder: refuse before sending anything.
+  std::set<std::string> stems;
+  for (const std::string& path : a.positional) {
+    if (!std::filesystem::is_regular_file(path)) throw UsageError(path + ": no such file");
+    if (!stems.insert(std::filesystem::path(path).stem().string()).second)
+      throw UsageError("two images are named " + std::filesystem::path(path).stem().string() +
+                       "; their outputs would share a folder");
+  }
+  const auto client = connect(a);
+
+  std::atomic<size_t> next{0};
+  std::atomic<int> worst{0};
+  Progress progress(a.positional.size());
+  auto work = [&] {
+    for (size_t i = next++; i < a.positional.size(); i = next++) {
+      const std::string& path = a.positional[i];
+      PredictResult r;
+      PredictOptions o = options;
+      o.request_id = std::filesystem::path(path).filename().string();
+      const Status s = client->predict_file(read_file(path), k, o, &r);
+      int code = 0;
+      std::string line;
+      if (!s.ok()) {
+        code = status_exit(s);
+        line = path + ": " + s.message();
+      } else if (!write_outputs(r, out / std::filesystem::path(path).stem())) {
+        code = kWriteError;
+        line = path + ": cannot write the outputs under " + out.string();
+      }
+      int seen = worst.load();
+      while (code > seen && !worst.compare_exchange_weak(seen, code)) {
+      }
+      progress.done(line);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::min<int>(concurrency, static_cast<int>(a.positional.size())); ++t)
+    threads.emplace_back(work);
+  for (std::thread& t : threads) t.join();
+  if (worst == 0)
+    std::cout << "wrote the outputs of " << a.positional.size() << " image"
+              << (a.positional.size() == 1 ? "" : "s") << " under " << out.string() << "\n";
+  return worst;
+}
+
+int health(const Args& a) {
+  a.only({"server", "timeout"});
+  Health h;
+  const Status s = connect(a)->health(&h);
+  if (!s.ok()) {
+    std::cerr << "camdepth-client: " << s.message() << "\n";
+    return status_exit(s);
+  }
+  std::cout << "live: " << (h.live ? "yes" : "no") << "\nready: " << (h.ready ? "yes" : "no")
+            << "\n";
+  return h.ready ? 0 : kServerError;
+}
+
+int model(const Args& a) {
+  a.only({"server", "token-file", "timeout"});
+  std::string text;
+  const Status s = connect(a)->model(&text);
+  if (!s.ok()) {
+    std::cerr << "camdepth-client: " << s.message() << "\n";
+    return status_exit(s);
+  }
+  std::cout << text << "\n";
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  if (argc < 2) throw UsageError("no command");
+  const std::string cmd = argv[1];
+  if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
+  if (cmd == "health") return health(Args(argc, argv, 2, {}));
+  if (cmd == "model") return model(Args(argc, argv, 2, {}));
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    std::cout << kUsage;
+    return 0;
+  }
+  throw UsageError("unknown command '" + cmd + "'");
+}
+
+}  // namespace
+}  // namespace camdepth::cli
+
+int main(int argc, char** argv) {
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // before OpenCV's first image call
+  try {
+    return camdepth::cli::run(argc, argv);
+  } catch (const camdepth::cli::UsageError& e) {
+    std::cerr << "camdepth-client: " << e.what() << "\n" << camdepth::cli::kUsage;
+    return camdepth::cli::kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "camdepth-client: " << e.what() << "\n";
+    return camdepth::cli::kServerError;
+  }
+}

@@ -1,0 +1,576 @@
+openapi: 3.1.0
+info:
+  title: camdepthd
+  version: 1.0.0
+  summary: Camera-aware single-view depth over HTTP.
+  description: |
+    Send one RGB image and the intrinsics of the camera that took it; get metric inverse depth,
+    depth, confidence, surface normals, a point cloud or a preview back, at the image's own
+    size and pixel grid.
+
+    Intrinsics are in pixels of the image sent, with continuous pixel coordinates: pixel `i`
+    covers `[i, i+1)`, its centre is `i + 0.5`, so the centre of a 640-pixel-wide image is
+    `cx = 320`. Normals and points are in the camera frame: x right, y down, z forward.
+
+    PNG encodings store `value * scale` as 16-bit integers (saturating at 65535):
+    inverse depth in 0.001 1/m steps (scale 1000), depth in millimetres (scale 1000, 0 = no
+    depth), confidence * 65535, normals as `(n + 1) / 2 * 65535` in RGB. EXR encodings are
+    float32 in the output's unit (depth has +inf where there is no depth). Each output of a
+    JSON response states its format, unit and scale.
+
+    When a bearer token is configured, `/v1/predict`, `/predict` and `/v1/model` need
+    `Authorization: Bearer <token>`; the health probes and `/metrics` do not.
+  license:
+    name: see the repository
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - {}
+  - bearer: []
+paths:
+  /v1/predict:
+    post:
+      operationId: predict
+      summary: Depth, confidence and normals for one image.
+      parameters:
+        - $ref: "#/components/parameters/Deadline"
+        - $ref: "#/components/parameters/RequestId"
+        - $ref: "#/components/parameters/Accept"
+      requestBody:
+        required: true
+        content:
+          multipart/form-data:
+            schema:
+              $ref: "#/components/schemas/PredictForm"
+          application/json:
+            schema:
+              $ref: "#/components/schemas/PredictJson"
+      responses:
+        "200":
+          $ref: "#/components/responses/Prediction"
+        "400":
+          $ref: "#/components/responses/Problem"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "406":
+          $ref: "#/components/responses/Problem"
+        "413":
+          $ref: "#/components/responses/Problem"
+        "415":
+          $ref: "#/components/responses/Problem"
+        "422":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+        "504":
+          $ref: "#/components/responses/Problem"
+        "500":
+          $ref: "#/components/responses/Problem"
+  /predict:
+    post:
+      operationId: predictAlias
+      summary: The same as POST /v1/predict (the name robots use).
+      parameters:
+        - $ref: "#/components/parameters/Deadline"
+        - $ref: "#/components/parameters/RequestId"
+        - $ref: "#/components/parameters/Accept"
+      requestBody:
+        required: true
+        content:
+          multipart/form-data:
+            schema:
+              $ref: "#/components/schemas/PredictForm"
+          application/json:
+            schema:
+              $ref: "#/components/schemas/PredictJson"
+      responses:
+        "200":
+          $ref: "#/components/responses/Prediction"
+        "400":
+          $ref: "#/components/responses/Problem"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "406":
+          $ref: "#/components/responses/Problem"
+        "413":
+          $ref: "#/components/responses/Problem"
+        "415":
+          $ref: "#/components/responses/Problem"
+        "422":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+        "504":
+          $ref: "#/components/responses/Problem"
+        "500":
+          $ref: "#/components/responses/Problem"
+  /v1/model:
+    get:
+      operationId: model
+      summary: The model served, its working resolution and the limits.
+      responses:
+        "200":
+          description: Model metadata.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/ModelInfo"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+  /v1/health/live:
+    get:
+      operationId: live
+      summary: The process is up and answering HTTP.
+      security:
+        - {}
+      responses:
+        "200":
+          description: Alive.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Health"
+  /v1/health/ready:
+    get:
+      operationId: ready
+      summary: Ready once the kernels are built and a warm-up inference ran; 503 before that
+        and while shutting down.
+      security:
+        - {}
+      responses:
+        "200":
+          description: Ready to serve predictions.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Health"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+  /metrics:
+    get:
+      operationId: metrics
+      summary: Prometheus metrics in the text exposition format.
+      description: |
+        camdepth_http_requests_total{endpoint,status}, camdepth_http_request_duration_seconds
+        {endpoint} (histogram), camdepth_inference_duration_seconds (histogram, one batch),
+        camdepth_queue_wait_seconds (histogram), camdepth_batch_size (histogram),
+        camdepth_queue_depth, camdepth_ready, camdepth_device_info{worker,device}.
+      security:
+        - {}
+      responses:
+        "200":
+          description: Metrics.
+          content:
+            text/plain:
+              schema:
+                type: string
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+  parameters:
+    Deadline:
+      name: X-Deadline-Ms
+      in: header
+      description: Lowers the request's deadline (milliseconds from its arrival) below the
+        configured default; a request not answered by then gets 504.
+      schema:
+        type: integer
+        minimum: 1
+    RequestId:
+      name: X-Request-Id
+      in: header
+      description: Echoed in the response header, the JSON body and the log line; made up when
+        absent.
+      schema:
+        type: string
+        maxLength: 128
+    Accept:
+      name: Accept
+      in: header
+      description: application/json (the default), or exactly one of image/x-exr, image/png,
+        application/vnd.ply with exactly one output to get that file as the whole body.
+      schema:
+        type: string
+  headers:
+    RetryAfter:
+      description: Seconds to wait before retrying.
+      schema:
+        type: integer
+        minimum: 1
+    RequestId:
+      schema:
+        type: string
+    ServerTiming:
+      description: "queue, inference and total durations in milliseconds (queue;dur=...)."
+      schema:
+        type: string
+  responses:
+    Prediction:
+      description: The requested outputs, as JSON or, with a file media type in Accept, as that
+        one file.
+      headers:
+        X-Request-Id:
+          $ref: "#/components/headers/RequestId"
+        Server-Timing:
+          $ref: "#/components/headers/ServerTiming"
+      content:
+        application/json:
+          schema:
+            $ref: "#/components/schemas/Prediction"
+        image/x-exr:
+          schema:
+            type: string
+            contentMediaType: image/x-exr
+        image/png:
+          schema:
+            type: string
+            contentMediaType: image/png
+        application/vnd.ply:
+          schema:
+            type: string
+            contentMediaType: application/vnd.ply
+    Problem:
+      description: An RFC 9457 problem.
+      headers:
+        X-Request-Id:
+          $ref: "#/components/headers/RequestId"
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    Unauthorized:
+      description: The bearer token is missing or wrong.
+      headers:
+        WWW-Authenticate:
+          schema:
+            type: string
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    Unavailable:
+      description: The queue is full, the model is not ready yet, or the service is shutting down.
+      headers:
+        Retry-After:
+          $ref: "#/components/headers/RetryAfter"
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+  schemas:
+    OutputName:
+      type: string
+      enum: [inverse_depth, depth, confidence, normals, points, preview]
+      description: |
+        inverse_depth 1/m; depth m; confidence in [0, 1]; normals unit vectors; points a binary
+        little-endian PLY (float x, y, z in metres, uchar red, green, blue) of every pixel with
+        a depth; preview a colour-mapped 8-bit PNG of inverse depth (near is warm).
+    Format:
+      type: string
+      enum: [exr, png]
+      default: exr
+      description: The encoding of the maps; points are always PLY and preview always PNG.
+    PredictForm:
+      type: object
+      description: |
+        multipart/form-data. Give f, or fx and fy. Unknown fields are rejected (400).
+        outputs defaults to inverse_depth,confidence,normals.
+      required: [image, cx, cy]
+      additionalProperties: false
+      properties:
+        image:
+          type: string
+          contentMediaType: application/octet-stream
+          description: PNG, JPEG, TIFF, EXR or anything else OpenCV decodes; 8 or 16 bit; gray,
+            RGB or RGBA.
+        f:
+          type: number
+        fx:
+          type: number
+        fy:
+          type: number
+        cx:
+          type: number
+        cy:
+          type: number
+        outputs:
+          type: string
+          description: Comma-separated output names.
+          examples: ["inverse_depth,confidence,normals"]
+        format:
+          $ref: "#/components/schemas/Format"
+    IntrinsicsIn:
+      type: object
+      additionalProperties: false
+      required: [cx, cy]
+      properties:
+        f:
+          type: number
+          exclusiveMinimum: 0
+        fx:
+          type: number
+          exclusiveMinimum: 0
+        fy:
+          type: number
+          exclusiveMinimum: 0
+        cx:
+          type: number
+        cy:
+          type: number
+      oneOf:
+        - required: [f]
+        - required: [fx, fy]
+    PredictJson:
+      type: object
+      additionalProperties: false
+      required: [image, intrinsics]
+      properties:
+        image:
+          type: string
+          contentEncoding: base64
+        intrinsics:
+          $ref: "#/components/schemas/IntrinsicsIn"
+        outputs:
+          type: array
+          minItems: 1
+          items:
+            $ref: "#/components/schemas/OutputName"
+        format:
+          $ref: "#/components/schemas/Format"
+    Intrinsics:
+      type: object
+      additionalProperties: false
+      required: [fx, fy, cx, cy]
+      properties:
+        fx:
+          type: number
+        fy:
+          type: number
+        cx:
+          type: number
+        cy:
+          type: number
+    EncodedOutput:
+      type: object
+      additionalProperties: false
+      required: [format, media_type, unit, scale, width, height, data]
+      properties:
+        format:
+          type: string
+          enum: [exr, png, ply]
+        media_type:
+          type: string
+          enum: [image/x-exr, image/png, application/vnd.ply]
+        unit:
+          type: string
+          enum: ["1/m", "m", "1", ""]
+        scale:
+          type: number
+          description: PNG stores value * scale (normals (n + 1) / 2 * 65535, scale 32767.5);
+            1 for EXR, PLY and the preview.
+        width:
+          type: integer
+          minimum: 1
+        height:
+          type: integer
+          minimum: 1
+        data:
+          type: string
+          contentEncoding: base64
+    Prediction:
+      type: object
+      additionalProperties: false
+      required: [request_id, model, device, image, intrinsics, network_input, batch_size,
+        outputs, timings]
+      properties:
+        request_id:
+          type: string
+        model:
+          type: object
+          additionalProperties: false
+          required: [id, version]
+          properties:
+            id:
+              type: string
+            version:
+              type: string
+        device:
+          type: string
+        image:
+          type: object
+          additionalProperties: false
+          required: [width, height]
+          properties:
+            width:
+              type: integer
+              minimum: 1
+            height:
+              type: integer
+              minimum: 1
+        intrinsics:
+          type: object
+          additionalProperties: false
+          required: [received, network]
+          properties:
+            received:
+              $ref: "#/components/schemas/Intrinsics"
+            network:
+              $ref: "#/components/schemas/Intrinsics"
+              description: As the network used them, after resizing to the working resolution.
+        network_input:
+          type: object
+          additionalProperties: false
+          required: [width, height, padded_width, padded_height]
+          properties:
+            width:
+              type: integer
+            height:
+              type: integer
+            padded_width:
+              type: integer
+            padded_height:
+              type: integer
+        batch_size:
+          type: integer
+          minimum: 1
+          description: Requests run together with this one.
+        outputs:
+          type: object
+          minProperties: 1
+          propertyNames:
+            $ref: "#/components/schemas/OutputName"
+          additionalProperties:
+            $ref: "#/components/schemas/EncodedOutput"
+        timings:
+          type: object
+          additionalProperties: false
+          required: [queue_seconds, inference_seconds, total_seconds]
+          properties:
+            queue_seconds:
+              type: number
+              minimum: 0
+            inference_seconds:
+              type: number
+              minimum: 0
+            total_seconds:
+              type: number
+              minimum: 0
+    ModelInfo:
+      type: object
+      additionalProperties: false
+      required: [id, version, architecture, working_resolution, limits, outputs, formats,
+        devices]
+      properties:
+        id:
+          type: string
+        version:
+          type: string
+        architecture:
+          type: object
+          additionalProperties: false
+          required: [name, parameters, camconv, levels, focal_normalization, size_multiple]
+          properties:
+            name:
+              type: string
+            parameters:
+              type: integer
+            camconv:
+              type: boolean
+            levels:
+              type: integer
+            focal_normalization:
+              type: [number, "null"]
+            size_multiple:
+              type: integer
+        working_resolution:
+          type: object
+          additionalProperties: false
+          required: [longest_side]
+          properties:
+            longest_side:
+              type: integer
+        limits:
+          type: object
+          additionalProperties: false
+          required: [max_body_bytes, max_pixels, max_side, queue_depth, max_batch,
+            batch_wait_ms, deadline_ms]
+          properties:
+            max_body_bytes:
+              type: integer
+            max_pixels:
+              type: integer
+            max_side:
+              type: integer
+            queue_depth:
+              type: integer
+            max_batch:
+              type: integer
+            batch_wait_ms:
+              type: integer
+            deadline_ms:
+              type: integer
+        outputs:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [name, unit, png_scale]
+            properties:
+              name:
+                $ref: "#/components/schemas/OutputName"
+              unit:
+                type: string
+              png_scale:
+                type: number
+        formats:
+          type: array
+          items:
+            $ref: "#/components/schemas/Format"
+        devices:
+          type: array
+          minItems: 1
+          items:
+            type: object
+            additionalProperties: false
+            required: [name, type]
+            properties:
+              name:
+                type: string
+              type:
+                type: string
+    Health:
+      type: object
+      additionalProperties: false
+      required: [status]
+      properties:
+        status:
+          type: string
+          enum: [live, ready]
+    Problem:
+      type: object
+      description: |
+        RFC 9457. type is urn:camdepth:problem:<slug>, one of malformed-request,
+        undecodable-image, unauthorized, not-acceptable, too-large, unsupported-media-type,
+        invalid-intrinsics, invalid-input, queue-full, unavailable, deadline-exceeded,
+        not-found, internal.
+      required: [type, title, status, detail]
+      properties:
+        type:
+          type: string
+          format: uri
+          pattern: "^urn:camdepth:problem:[a-z-]+$"
+        title:
+          type: string
+        status:
+          type: integer
+          minimum: 400
+          maximum: 599
+        detail:
+          type: string
+        instance:
+          type: string
+          pattern: "^urn:camdepth:request:"

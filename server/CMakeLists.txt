@@ -1,0 +1,6 @@
+# camdepthd: the HTTP daemon.
+add_executable(camdepthd main.cpp config.cpp http.cpp metrics.cpp predict_request.cpp
+               scheduler.cpp service.cpp systemd.cpp)
+target_link_libraries(camdepthd PRIVATE camdepth_engine camdepth_io camdepth_proto
+                      PkgConfig::HTTPLIB)
+install(TARGETS camdepthd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
