@@ -44,3 +44,24 @@ add_test(NAME shipped_model
                  -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/shipped
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/shipped_model_test.cmake)
 set_tests_properties(shipped_model PROPERTIES TIMEOUT 600)
+
+# The daemon, its client library and its command, started for real on free ports. They share
+# one kernel cache, so that only the first builds the OpenCL programs.
+add_executable(test_server test_server.cpp)
+target_link_libraries(test_server PRIVATE camdepth_client camdepth_engine camdepth_io
+                      GTest::gtest_main)
+target_compile_definitions(test_server PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           CAMDEPTHD="$<TARGET_FILE:camdepthd>"
+                           CAMDEPTH_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/server"
+                           CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/server)
+gtest_discover_tests(test_server DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# Debian's python3 (with python3-jsonschema and python3-yaml), not whichever is first on PATH.
+find_program(CAMDEPTH_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+foreach(t daemon client_cli install)
+  add_test(NAME server_${t}
+           COMMAND ${CAMDEPTH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_${t}.py)
+  set_tests_properties(server_${t} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT
+    "CAMDEPTHD=$<TARGET_FILE:camdepthd>;CAMDEPTH_CLIENT=$<TARGET_FILE:camdepth-client>;SOURCE_DIR=${CMAKE_SOURCE_DIR};BUILD_DIR=${CMAKE_BINARY_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/server_${t};KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/kernel-cache;PYTHONDONTWRITEBYTECODE=1")
+endforeach()

@@ -6,6 +6,7 @@ packages=(
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libopencv-dev libcpp-httplib-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev jq file
+  python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
 )
 # libtorch is for training and reference tests only; the engine never links it.
 if [ "${CAMDEPTH_WITH_TORCH:-1}" = 1 ]; then packages+=(libtorch-dev); fi

@@ -1,0 +1,96 @@
+"""What `cmake --install` puts on a machine: the binaries, the model, the unit and its
+config; the unit passes systemd-analyze verify; the config passes --check-config; a program
+built with find_package(camdepth) and camdepth::client talks to the installed daemon."""
+import os
+import re
+import shutil
+import subprocess
+import unittest
+
+from daemon import SAMPLE, WORK_DIR, Daemon
+
+BUILD_DIR = os.environ["BUILD_DIR"]
+
+
+def sh(*args, **kw):
+    return subprocess.run(args, capture_output=True, text=True, timeout=600, **kw)
+
+
+class Install(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.stage = os.path.join(WORK_DIR, "stage")
+        shutil.rmtree(cls.stage, ignore_errors=True)
+        p = sh("cmake", "--install", BUILD_DIR, env=dict(os.environ, DESTDIR=cls.stage))
+        assert p.returncode == 0, p.stdout + p.stderr
+        cache = open(os.path.join(BUILD_DIR, "CMakeCache.txt")).read()
+        prefix = re.search(r"^CMAKE_INSTALL_PREFIX:PATH=(.*)$", cache, re.M).group(1)
+        cls.prefix = cls.stage + prefix
+        cls.sysconf = cls.stage + ("/etc" if prefix == "/usr" else prefix + "/etc")
+
+    def test_files_are_installed(self):
+        for path in ["bin/camdepthd", "bin/camdepth", "bin/camdepth-client",
+                     "share/camdepth/models/camdepth-small.safetensors",
+                     "share/camdepth/openapi.yaml", "lib/systemd/system/camdepthd.service",
+                     "lib/sysusers.d/camdepth.conf", "include/camdepth/client.h"]:
+            self.assertTrue(os.path.exists(os.path.join(self.prefix, path)), path)
+        self.assertTrue(os.path.exists(os.path.join(self.sysconf, "camdepth", "camdepthd.conf")))
+
+    def test_unit_passes_systemd_analyze_verify(self):
+        unit = open(os.path.join(self.prefix, "lib/systemd/system/camdepthd.service")).read()
+        for key in ["Type=notify", "WatchdogSec=", "User=camdepth", "ProtectSystem=strict",
+                    "NoNewPrivileges=yes", "PrivateTmp=yes", "CapabilityBoundingSet=\n",
+                    "RestrictAddressFamilies=", "CacheDirectory=camdepth"]:
+            self.assertIn(key, unit)
+        # The unit names the installed path; point it at the staged binary to verify it here.
+        staged = re.sub(r"ExecStart=\S+", "ExecStart=" + os.path.join(self.prefix, "bin/camdepthd"),
+                        unit)
+        path = os.path.join(WORK_DIR, "camdepthd.service")
+        with open(path, "w") as f:
+            f.write(staged)
+        p = sh("systemd-analyze", "verify", path)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        self.assertNotIn("camdepthd.service:", p.stderr, p.stderr)
+
+    def test_shipped_config_is_valid_and_bad_ones_are_not(self):
+        daemon = os.path.join(self.prefix, "bin/camdepthd")
+        conf = os.path.join(self.sysconf, "camdepth", "camdepthd.conf")
+        model = os.path.join(self.prefix, "share/camdepth/models/camdepth-small.safetensors")
+        p = sh(daemon, "--config", conf, "--model", model, "--check-config")
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        for text, message in [("listen = 127.0.0.1\n", "HOST:PORT"),
+                              ("queue_depth = many\n", "queue_depth"),
+                              ("colour = red\n", "unknown key"),
+                              ("max_batch = 8\nqueue_depth = 4\n", "max_batch")]:
+            bad = os.path.join(WORK_DIR, "bad.conf")
+            with open(bad, "w") as f:
+                f.write("# a comment\n" + text)
+            p = sh(daemon, "--config", bad, "--model", model, "--check-config")
+            self.assertEqual(p.returncode, 2, text)
+            self.assertIn(message, p.stderr)
+            if "max_batch" not in text:
+                self.assertIn("bad.conf:2:", p.stderr)
+        p = sh(daemon, "--model", "/no/such/model.safetensors", "--check-config")
+        self.assertEqual(p.returncode, 2)
+
+    def test_find_package_client_example(self):
+        example_src = os.path.join(self.prefix, "share/doc/camdepth/client-example")
+        build = os.path.join(WORK_DIR, "example-build")
+        shutil.rmtree(build, ignore_errors=True)
+        p = sh("cmake", "-S", example_src, "-B", build, "-DCMAKE_PREFIX_PATH=" + self.prefix)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        p = sh("cmake", "--build", build)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        # The installed daemon finds its installed model by itself.
+        d = Daemon(binary=os.path.join(self.prefix, "bin/camdepthd"), model=None)
+        try:
+            p = sh(os.path.join(build, "camdepth-client-example"), SAMPLE, "500", "320", "240",
+                   f"http://127.0.0.1:{d.port}")
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            self.assertRegex(p.stdout, r"median depth [0-9.]+ m \(camdepth-small")
+        finally:
+            self.assertEqual(d.terminate(), 0)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
