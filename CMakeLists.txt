@@ -28,8 +28,6 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
-# Every command lands in the top of the build tree: build/camdepthd, build/camdepth-client.
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Kernels: every kernels/*.cl is embedded into the library at build time.
 file(GLOB CAMDEPTH_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)

@@ -15,6 +15,7 @@ add_library(camdepth::client ALIAS camdepth_client)
 
 add_executable(camdepth-client main.cpp camera_info.cpp)
 target_link_libraries(camdepth-client PRIVATE camdepth_client)
+set_target_properties(camdepth-client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 install(TARGETS camdepth_client EXPORT camdepthTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -65,3 +65,10 @@ foreach(t daemon client_cli install)
   set_tests_properties(server_${t} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT
     "CAMDEPTHD=$<TARGET_FILE:camdepthd>;CAMDEPTH_CLIENT=$<TARGET_FILE:camdepth-client>;SOURCE_DIR=${CMAKE_SOURCE_DIR};BUILD_DIR=${CMAKE_BINARY_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/server_${t};KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/kernel-cache;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
+
+# The Debian package builds its own Release tree; the sanitizer suite leaves it out.
+if(NOT CAMDEPTH_SANITIZE)
+  add_test(NAME deb_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh
+                                    ${CMAKE_CURRENT_BINARY_DIR}/deb)
+  set_tests_properties(deb_package PROPERTIES TIMEOUT 1200)
+endif()

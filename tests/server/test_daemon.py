@@ -4,6 +4,7 @@ import base64
 import json
 import os
 import re
+import socket
 import threading
 import time
 import unittest
@@ -304,6 +305,55 @@ class Load(unittest.TestCase):
             self.assertEqual(exr_info(base64.b64decode(
                 json.loads(data)["outputs"]["depth"]["data"]))[:2], (640, 480))
         self.assertIn("camdepthd: stopped", d.log_text())
+
+
+class Systemd(unittest.TestCase):
+    def test_notify_ready_watchdog_and_stopping(self):
+        os.makedirs(WORK_DIR, exist_ok=True)
+        path = os.path.join(WORK_DIR, "notify.sock")
+        if os.path.exists(path):
+            os.unlink(path)
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        sock.bind(path)
+        sock.settimeout(60)
+        d = Daemon(env={"NOTIFY_SOCKET": path, "WATCHDOG_USEC": "400000"})
+        messages = []
+        try:
+            # Pings start at launch (kernel builds can be long); READY after the warm-up;
+            # pings go on while serving.
+            ready_at = None
+            while ready_at is None or messages[ready_at:].count("WATCHDOG=1") < 3:
+                messages.append(sock.recv(4096).decode())
+                if ready_at is None and messages[-1].startswith("READY=1"):
+                    ready_at = len(messages) - 1
+        finally:
+            self.assertEqual(d.terminate(), 0)
+        sock.settimeout(1)
+        try:
+            while "STOPPING=1" not in messages:
+                messages.append(sock.recv(4096).decode())
+        except socket.timeout:
+            pass
+        sock.close()
+        self.assertIn("STOPPING=1", messages)
+
+
+class SeveralWorkers(unittest.TestCase):
+    def test_two_workers_share_the_queue(self):
+        d = Daemon("--devices", "0,0", "--max-batch", "1")
+        try:
+            body, ctype = multipart({"f": 500, "cx": 320, "cy": 240}, read_sample())
+            threads, results = concurrent(8, lambda i: d.request(
+                "POST", "/v1/predict", body, {"Content-Type": ctype}))
+            for t in threads:
+                t.join()
+            self.assertEqual([r[0] for r in results], [200] * 8)
+            metrics = d.request("GET", "/metrics")[2].decode()
+            self.assertIn('camdepth_device_info{worker="1"', metrics)
+            self.assertEqual(len(CONTRACT.check("GET", "/v1/model", *d.request(
+                "GET", "/v1/model"))["devices"]), 2)
+        finally:
+            self.assertEqual(d.terminate(), 0)
 
 
 if __name__ == "__main__":
