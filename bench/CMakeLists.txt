@@ -8,3 +8,7 @@ target_link_libraries(camdepth_bench PRIVATE camdepth_engine benchmark::benchmar
 add_executable(camdepth_profile profile.cpp)
 target_link_libraries(camdepth_profile PRIVATE camdepth_engine)
 target_compile_definitions(camdepth_profile PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The service around the engine: in-process against POST /v1/predict.
+add_executable(camdepth_service_latency service_latency.cpp)
+target_link_libraries(camdepth_service_latency PRIVATE camdepth_engine camdepth_io camdepth_client)

@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -166,7 +167,9 @@ Status Client::predict_file(const std::string& encoded, const CameraIntrinsics& 
 
   PredictResult out;
   try {
-    const json j = json::parse(r.body);
+    std::string text = std::move(r.body);
+    const std::vector<std::string> data = proto::lift_data_members(text);
+    const json j = json::parse(text);
     out.request_id = j.at("request_id").get<std::string>();
     out.model_id = j.at("model").at("id").get<std::string>();
     out.model_version = j.at("model").at("version").get<std::string>();
@@ -186,7 +189,12 @@ Status Client::predict_file(const std::string& encoded, const CameraIntrinsics& 
       f.scale = o.at("scale").get<double>();
       f.width = o.at("width").get<int>();
       f.height = o.at("height").get<int>();
-      const auto bytes = proto::base64_decode(o.at("data").get<std::string>());
+      const std::string ref = o.at("data").get<std::string>();
+      const bool is_ref = ref.size() > 1 && ref.size() < 8 && ref[0] == '#' &&
+                          std::all_of(ref.begin() + 1, ref.end(), ::isdigit);
+      const size_t k = is_ref ? std::stoul(ref.substr(1)) : data.size();
+      if (k >= data.size()) return invalid_response(name + " has no data");
+      const auto bytes = proto::base64_decode(data[k]);
       if (!bytes) return invalid_response(name + " is not valid base64");
       f.bytes = *bytes;
       const auto kind = io::parse_output(name);

@@ -14,7 +14,11 @@ namespace {
 
 std::string encode_image(const cv::Mat& m, const char* ext) {
   std::vector<uchar> buf;
-  if (!cv::imencode(ext, m, buf)) fail(ErrorKind::kIo, std::string("cannot encode ") + ext);
+  // Uncompressed EXR: ZIP saves 6-8% on predicted maps and costs 13-20x the encoding time.
+  std::vector<int> params;
+  if (std::string(ext) == ".exr")
+    params = {cv::IMWRITE_EXR_COMPRESSION, cv::IMWRITE_EXR_COMPRESSION_NO};
+  if (!cv::imencode(ext, m, buf, params)) fail(ErrorKind::kIo, std::string("cannot encode ") + ext);
   return std::string(buf.begin(), buf.end());
 }
 

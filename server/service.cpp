@@ -146,17 +146,16 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   }
   const Geometry& g = result.prediction.geometry;
   const EngineInfo& info = scheduler.engine().info();
-  json outputs = json::object();
+  // The outputs' base64 is written into the text directly (see proto/wire.h).
+  std::string outputs = "{";
   for (const io::EncodedOutput& e : encoded) {
     const io::OutputInfo& oi = io::info(e.output);
-    outputs[oi.name] = {{"format", e.format},
-                        {"media_type", e.media_type},
-                        {"unit", oi.unit},
-                        {"scale", e.scale},
-                        {"width", e.width},
-                        {"height", e.height},
-                        {"data", proto::base64_encode(e.bytes)}};
+    const json meta = {{"format", e.format}, {"media_type", e.media_type}, {"unit", oi.unit},
+                       {"scale", e.scale},   {"width", e.width},           {"height", e.height}};
+    outputs += (outputs.size() > 1 ? "," : "") + json(oi.name).dump() + ":" +
+               proto::object_with_data(meta, proto::base64_encode(e.bytes));
   }
+  outputs += "}";
   const json body = {{"request_id", r.id},
                      {"model", {{"id", info.model_id}, {"version", info.model_version}}},
                      {"device", result.device},
@@ -170,12 +169,15 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
                        {"padded_width", g.padded_width},
                        {"padded_height", g.padded_height}}},
                      {"batch_size", result.batch_size},
-                     {"outputs", outputs},
+                     {"outputs", nullptr},
                      {"timings",
                       {{"queue_seconds", result.queue_seconds},
                        {"inference_seconds", result.inference_seconds},
                        {"total_seconds", seconds_since(arrival)}}}};
+  // A quote inside a string is escaped, so this text occurs once: as the member.
   res.body = body.dump();
+  const std::string placeholder = "\"outputs\":null";
+  res.body.replace(res.body.find(placeholder), placeholder.size(), "\"outputs\":" + outputs);
 }
 
 void Service::model(const HttpRequest& r, HttpResponse& res) {

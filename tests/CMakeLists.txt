@@ -57,6 +57,10 @@ target_compile_definitions(test_server PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOUR
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/server)
 gtest_discover_tests(test_server DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 
+add_executable(test_wire test_wire.cpp)
+target_link_libraries(test_wire PRIVATE camdepth_proto GTest::gtest_main)
+gtest_discover_tests(test_wire DISCOVERY_TIMEOUT 60)
+
 # Debian's python3 (with python3-jsonschema and python3-yaml), not whichever is first on PATH.
 find_program(CAMDEPTH_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 foreach(t daemon client_cli install)
