@@ -30,7 +30,9 @@ const std::string kCache = CAMDEPTH_KERNEL_CACHE;
 class DaemonProcess {
  public:
   explicit DaemonProcess(std::vector<std::string> flags) {
-    log_ = std::string(CAMDEPTH_WORK_DIR) + "/camdepthd-" + std::to_string(getpid()) + ".log";
+    static int started = 0;
+    log_ = std::string(CAMDEPTH_WORK_DIR) + "/camdepthd-" + std::to_string(getpid()) + "-" +
+           std::to_string(started++) + ".log";
     std::vector<std::string> args = {CAMDEPTHD, "--listen",    "127.0.0.1:0", "--model",
                                      kModel,    "--cache-dir", kCache};
     args.insert(args.end(), flags.begin(), flags.end());
@@ -249,6 +251,35 @@ TEST_F(ServerTest, ErrorsComeBackAsStatusWithTheProblemDetail) {
   std::string model;
   ASSERT_TRUE(client_->model(&model).ok());
   EXPECT_NE(model.find("camdepth-small"), std::string::npos);
+}
+
+TEST(Client, RetriesA503UntilTheQueueHasRoom) {
+  DaemonProcess daemon({"--queue-depth", "1", "--max-batch", "1", "--http-threads", "24"});
+  ASSERT_FALSE(daemon.url().empty()) << daemon.log();
+  auto statuses = [&](int retries) {
+    ClientOptions o;
+    o.url = daemon.url();
+    o.retries = retries;
+    o.backoff_s = 0.05;
+    std::unique_ptr<Client> c;
+    EXPECT_TRUE(Client::Create(o, &c).ok());
+    Health h;
+    for (int i = 0; i < 3000 && !(c->health(&h).ok() && h.ready); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::vector<int> out(12);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < 12; ++i)
+      threads.emplace_back([&, i] {
+        PredictResult r;
+        out[i] = c->predict(random_rgb(320, 240, i), {300, 300, 160, 120}, {}, &r).http_status;
+      });
+    for (std::thread& t : threads) t.join();
+    return out;
+  };
+  const std::vector<int> without = statuses(0), with = statuses(20);
+  EXPECT_NE(std::count(without.begin(), without.end(), 503), 0);
+  EXPECT_EQ(std::count(with.begin(), with.end(), 200), 12);
+  EXPECT_EQ(daemon.stop(), 0) << daemon.log();
 }
 
 TEST(Client, NoServerIsATransportFailureAndABadUrlIsRefused) {
