@@ -77,18 +77,8 @@ CameraIntrinsics intrinsics(const Args& a) {
       throw UsageError(e.what());
     }
   }
-  CameraIntrinsics k;
-  if (a.has("f")) {
-    if (a.has("fx") || a.has("fy")) throw UsageError("give --f or --fx/--fy, not both");
-    k.fx = k.fy = a.number("f");
-  } else {
-    if (!a.has("fx") || !a.has("fy")) throw UsageError("--f (or --fx and --fy) is required");
-    k.fx = a.number("fx");
-    k.fy = a.number("fy");
-  }
-  k.cx = a.number("cx");
-  k.cy = a.number("cy");
-  return k;
+  const auto [fx, fy, cx, cy] = a.intrinsics();
+  return {fx, fy, cx, cy};
 }
 
 // Writes the server's files as they came: no re-encoding.

@@ -257,15 +257,21 @@ def concurrent(n, fn):
     return threads, results
 
 
+def post_together(d, n):
+    """n identical predictions of the sample at once; their (status, headers, body)."""
+    body, ctype = multipart({"f": 500, "cx": 320, "cy": 240}, read_sample())
+    threads, results = concurrent(n, lambda i: d.request(
+        "POST", "/v1/predict", body, {"Content-Type": ctype}))
+    for t in threads:
+        t.join()
+    return results
+
+
 class Load(unittest.TestCase):
     def test_full_queue_answers_503_with_retry_after(self):
         d = Daemon("--queue-depth", "2", "--max-batch", "1", "--http-threads", "32")
         try:
-            body, ctype = multipart({"f": 500, "cx": 320, "cy": 240}, read_sample())
-            threads, results = concurrent(24, lambda i: d.request(
-                "POST", "/v1/predict", body, {"Content-Type": ctype}))
-            for t in threads:
-                t.join()
+            results = post_together(d, 24)
             statuses = sorted(r[0] for r in results)
             self.assertIn(503, statuses)
             self.assertIn(200, statuses)
@@ -342,11 +348,7 @@ class SeveralWorkers(unittest.TestCase):
     def test_two_workers_share_the_queue(self):
         d = Daemon("--devices", "0,0", "--max-batch", "1")
         try:
-            body, ctype = multipart({"f": 500, "cx": 320, "cy": 240}, read_sample())
-            threads, results = concurrent(8, lambda i: d.request(
-                "POST", "/v1/predict", body, {"Content-Type": ctype}))
-            for t in threads:
-                t.join()
+            results = post_together(d, 8)
             self.assertEqual([r[0] for r in results], [200] * 8)
             metrics = d.request("GET", "/metrics")[2].decode()
             self.assertIn('camdepth_device_info{worker="1"', metrics)

@@ -2,6 +2,7 @@
 // Command-line arguments of the camdepth command: positional arguments, then --key value
 // options and --flags. Errors are UsageError (exit code 2).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -71,6 +72,19 @@ struct Args {
       throw UsageError("--" + k + " must be an integer in [" + std::to_string(lo) + ", " +
                        std::to_string(hi) + "]");
     return static_cast<int>(d);
+  }
+  // --f F (fx = fy) or --fx FX --fy FY, then --cx CX --cy CY: {fx, fy, cx, cy} in pixels.
+  std::array<double, 4> intrinsics() const {
+    double fx = 0, fy = 0;
+    if (has("f")) {
+      if (has("fx") || has("fy")) throw UsageError("give --f or --fx/--fy, not both");
+      fx = fy = number("f");
+    } else {
+      if (!has("fx") || !has("fy")) throw UsageError("--f (or --fx and --fy) is required");
+      fx = number("fx");
+      fy = number("fy");
+    }
+    return {fx, fy, number("cx"), number("cy")};
   }
   void only(const std::vector<std::string>& allowed) const {
     for (const auto& [k, v] : options)

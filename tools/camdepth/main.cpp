@@ -79,17 +79,8 @@ int predict(const Args& a) {
   a.only({"f", "fx", "fy", "cx", "cy", "out", "model", "device", "format", "longest-side", "size",
           "cache-dir", "outputs"});
   if (a.positional.size() != 1) throw UsageError("predict takes exactly one IMAGE");
-  Intrinsics k;
-  if (a.has("f")) {
-    if (a.has("fx") || a.has("fy")) throw UsageError("give --f or --fx/--fy, not both");
-    k.fx = k.fy = a.number("f");
-  } else {
-    if (!a.has("fx") || !a.has("fy")) throw UsageError("--f (or --fx and --fy) is required");
-    k.fx = a.number("fx");
-    k.fy = a.number("fy");
-  }
-  k.cx = a.number("cx");
-  k.cy = a.number("cy");
+  const auto [fx, fy, cx, cy] = a.intrinsics();
+  const Intrinsics k{fx, fy, cx, cy};
   const std::string out = a.need("out");
   const std::string format = a.get("format", "exr");
   const auto map_format = io::parse_format(format);
