@@ -96,17 +96,28 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
     ks.push_back(j->k);
     waits.push_back(std::chrono::duration<double>(start - j->enqueued).count());
   }
+  std::vector<Prediction> out;
   try {
-    std::vector<Prediction> out = engines_[worker]->predict_batch(images, ks);
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    for (size_t i = 0; i < batch.size(); ++i)
-      batch[i]->result.set_value(JobResult{std::move(out[i]), waits[i], seconds,
-                                           static_cast<int>(batch.size()),
-                                           engines_[worker]->info().device_name});
-    if (observer_) observer_(static_cast<int>(batch.size()), seconds, waits);
+    out = engines_[worker]->predict_batch(images, ks);
   } catch (...) {
-    for (auto& j : batch) j->result.set_exception(std::current_exception());
+    if (batch.size() == 1) {
+      batch.front()->result.set_exception(std::current_exception());
+      return;
+    }
+    // One job's failure must not fail the others: run each on its own.
+    for (auto& j : batch) {
+      std::vector<std::unique_ptr<Job>> single;
+      single.push_back(std::move(j));
+      run_batch(worker, std::move(single));
+    }
+    return;
   }
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  for (size_t i = 0; i < batch.size(); ++i)
+    batch[i]->result.set_value(JobResult{std::move(out[i]), waits[i], seconds,
+                                         static_cast<int>(batch.size()),
+                                         engines_[worker]->info().device_name});
+  if (observer_) observer_(static_cast<int>(batch.size()), seconds, waits);
 }
 
 void Scheduler::work(size_t worker) {

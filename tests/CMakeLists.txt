@@ -57,6 +57,12 @@ target_compile_definitions(test_server PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOUR
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/server)
 gtest_discover_tests(test_server DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 
+add_executable(test_scheduler test_scheduler.cpp ${CMAKE_SOURCE_DIR}/server/scheduler.cpp)
+target_link_libraries(test_scheduler PRIVATE camdepth_engine GTest::gtest_main)
+target_compile_definitions(test_scheduler PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
+gtest_discover_tests(test_scheduler DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 add_executable(test_wire test_wire.cpp)
 target_link_libraries(test_wire PRIVATE camdepth_proto GTest::gtest_main)
 gtest_discover_tests(test_wire DISCOVERY_TIMEOUT 60)

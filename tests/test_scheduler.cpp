@@ -1,0 +1,96 @@
+// The daemon's queue on its own, with a real engine: batching of equal network sizes, a bad
+// job in a batch failing alone, deadlines passing in the queue, a full queue, and shutdown
+// finishing what was queued.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include "engine/error.h"
+#include "server/scheduler.h"
+
+namespace camdepth::server {
+namespace {
+
+const std::string kModel = std::string(CAMDEPTH_SOURCE_DIR) + "/models/camdepth-small.safetensors";
+
+std::unique_ptr<Scheduler> make(int queue_depth, int max_batch, int wait_ms) {
+  std::vector<std::unique_ptr<Engine>> engines;
+  EngineOptions o;
+  o.cache_dir = CAMDEPTH_KERNEL_CACHE;
+  engines.push_back(Engine::create(kModel, o));
+  auto s = std::make_unique<Scheduler>(
+      std::move(engines),
+      SchedulerOptions{queue_depth, max_batch, std::chrono::milliseconds(wait_ms)}, nullptr);
+  s->warm_up(64, 48, {50, 50, 32, 24});
+  return s;
+}
+
+cv::Mat image(int w, int h, int value) { return cv::Mat(h, w, CV_8UC3, cv::Scalar::all(value)); }
+
+Clock::time_point in_seconds(double s) {
+  return Clock::now() +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+TEST(Scheduler, BatchesEqualSizesAndABadJobFailsAlone) {
+  auto s = make(16, 4, 200);
+  const cv::Mat a = image(96, 64, 40), b = image(96, 64, 200);
+  auto good1 = s->submit(a, {80, 80, 48, 32}, in_seconds(60));
+  EXPECT_THROW(s->submit(b, {-1, -1, 48, 32}, in_seconds(60)), Error);
+  // The handler would never queue a grey image; the engine refuses it inside the batch.
+  auto bad = s->submit(cv::Mat(64, 96, CV_8UC1, cv::Scalar(7)), {80, 80, 48, 32}, in_seconds(60));
+  auto good2 = s->submit(b, {120, 120, 40, 30}, in_seconds(60));
+  const JobResult r1 = good1.get(), r2 = good2.get();
+  EXPECT_EQ(r1.prediction.inverse_depth.size(), cv::Size(96, 64));
+  EXPECT_EQ(r2.prediction.geometry.image_intrinsics.fx, 120);
+  try {
+    bad.get();
+    ADD_FAILURE() << "the bad job succeeded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
+  }
+  // Alone, each answer equals what the engine gives for that image alone.
+  const Prediction alone = s->engine().predict(b, {120, 120, 40, 30});
+  cv::Mat d;
+  cv::absdiff(alone.inverse_depth, r2.prediction.inverse_depth, d);
+  EXPECT_LT(cv::norm(d, cv::NORM_INF), 1e-4);
+}
+
+TEST(Scheduler, SameSizeJobsShareABatch) {
+  auto s = make(16, 4, 300);
+  std::vector<std::future<JobResult>> f;
+  for (int i = 0; i < 3; ++i)
+    f.push_back(s->submit(image(96, 64, 50 * i), {80, 80, 48, 32}, in_seconds(60)));
+  int most = 0;
+  for (auto& x : f) most = std::max(most, x.get().batch_size);
+  EXPECT_GE(most, 2);
+}
+
+TEST(Scheduler, FullQueueDeadlinesAndShutdown) {
+  auto s = make(2, 1, 0);
+  const cv::Mat big = image(640, 480, 90);
+  auto running = s->submit(big, {500, 500, 320, 240}, in_seconds(60));
+  std::vector<std::future<JobResult>> queued;
+  bool refused = false;
+  for (int i = 0; i < 8 && !refused; ++i) {
+    try {
+      queued.push_back(s->submit(big, {500, 500, 320, 240}, in_seconds(60)));
+    } catch (const QueueFull&) {
+      refused = true;
+    }
+  }
+  EXPECT_TRUE(refused);
+  for (auto& q : queued) q.get();
+  running.get();
+  auto late = s->submit(big, {500, 500, 320, 240}, Clock::now());  // already past
+  EXPECT_THROW(late.get(), DeadlineExceeded);
+
+  auto last = s->submit(big, {500, 500, 320, 240}, in_seconds(60));
+  s->shutdown();  // finishes what is queued
+  EXPECT_EQ(last.get().prediction.inverse_depth.cols, 640);
+  EXPECT_THROW(s->submit(big, {500, 500, 320, 240}, in_seconds(60)), NotAccepting);
+  EXPECT_FALSE(s->ready());
+}
+
+}  // namespace
+}  // namespace camdepth::server
