@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -99,10 +98,29 @@ struct Client::Impl {
   }
 };
 
+// "http://HOST[:PORT][/]" or "HOST[:PORT]" to "http://HOST:PORT"; empty when malformed.
+std::string normalized_url(std::string url) {
+  const std::string scheme = "http://";
+  if (url.rfind(scheme, 0) == 0) url = url.substr(scheme.size());
+  if (!url.empty() && url.back() == '/') url.pop_back();
+  if (url.empty() || url.find_first_of("/?#@ ") != std::string::npos) return "";
+  std::string host = url, port = "80";
+  const size_t colon = url.rfind(':');
+  const bool bracketed = url.front() == '[';
+  if (colon != std::string::npos && (!bracketed || url[colon - 1] == ']')) {
+    host = url.substr(0, colon);
+    port = url.substr(colon + 1);
+  }
+  if (host.empty() || port.empty() || port.size() > 5 ||
+      !std::all_of(port.begin(), port.end(), ::isdigit) || std::stoi(port) > 65535)
+    return "";
+  if (host.find(':') != std::string::npos && !bracketed) return "";  // IPv6 needs [brackets]
+  return scheme + host + ":" + port;
+}
+
 Status Client::Create(const ClientOptions& options, std::unique_ptr<Client>* client) {
-  static const std::regex url(R"(^(http://)?([^/:]+|\[[0-9a-fA-F:.]+\])(:[0-9]{1,5})?/?$)");
-  std::smatch m;
-  if (!std::regex_match(options.url, m, url)) {
+  const std::string url = normalized_url(options.url);
+  if (url.empty()) {
     Status s;
     s.http_status = 400;
     s.title = "invalid server URL";
@@ -112,7 +130,7 @@ Status Client::Create(const ClientOptions& options, std::unique_ptr<Client>* cli
   std::unique_ptr<Client> c(new Client());
   c->impl_ = std::make_unique<Impl>();
   c->impl_->options = options;
-  c->impl_->scheme_host_port = "http://" + m[2].str() + (m[3].matched ? m[3].str() : ":80");
+  c->impl_->scheme_host_port = url;
   *client = std::move(c);
   return {};
 }

@@ -15,8 +15,12 @@ info:
     PNG encodings store `value * scale` as 16-bit integers (saturating at 65535):
     inverse depth in 0.001 1/m steps (scale 1000), depth in millimetres (scale 1000, 0 = no
     depth), confidence * 65535, normals as `(n + 1) / 2 * 65535` in RGB. EXR encodings are
-    float32 in the output's unit (depth has +inf where there is no depth). Each output of a
+    uncompressed float32 in the output's unit (depth has +inf where there is no depth). Each output of a
     JSON response states its format, unit and scale.
+
+    Limits (`GET /v1/model`): a body over `max_body_bytes`, or an image over `max_pixels` or
+    `max_side` (for PNG and JPEG checked on the size the header declares, before decoding),
+    gets 413.
 
     When a bearer token is configured, `/v1/predict`, `/predict` and `/v1/model` need
     `Authorization: Bearer <token>`; the health probes and `/metrics` do not.

@@ -12,7 +12,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -46,11 +45,14 @@ class DaemonProcess {
       execv(argv[0], argv.data());
       _exit(127);
     }
-    const std::regex listening(R"(listening on http://127\.0\.0\.1:(\d+))");
+    const std::string listening = "listening on http://127.0.0.1:";
     for (int i = 0; i < 6000 && url_.empty(); ++i) {
-      std::smatch m;
       const std::string text = log();
-      if (std::regex_search(text, m, listening)) url_ = "http://127.0.0.1:" + m[1].str();
+      const size_t at = text.find(listening);
+      const size_t end = at == std::string::npos ? at : text.find('\n', at);
+      if (end != std::string::npos)
+        url_ =
+            "http://127.0.0.1:" + text.substr(at + listening.size(), end - at - listening.size());
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
@@ -285,8 +287,10 @@ TEST(Client, RetriesA503UntilTheQueueHasRoom) {
 TEST(Client, NoServerIsATransportFailureAndABadUrlIsRefused) {
   std::unique_ptr<Client> c;
   ClientOptions o;
-  o.url = "ftp://example";
-  EXPECT_FALSE(Client::Create(o, &c).ok());
+  for (const char* bad : {"ftp://example", "http://host:99999", "http://host/path", "a b", ""}) {
+    o.url = bad;
+    EXPECT_FALSE(Client::Create(o, &c).ok()) << bad;
+  }
   o.url = "http://127.0.0.1:1";  // nothing listens on port 1
   o.retries = 1;
   o.backoff_s = 0.01;
