@@ -101,6 +101,13 @@ target_link_libraries(camdepth_proto PUBLIC nlohmann_json::nlohmann_json)
 # cpp-httplib is Debian's compiled library; its flags come from pkg-config.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_library(camdepth_httplib INTERFACE)
+target_link_libraries(camdepth_httplib INTERFACE PkgConfig::HTTPLIB)
+if(CAMDEPTH_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 under ASan reports <regex> (included by httplib.h) as maybe-uninitialized: a known
+  # false positive of the standard library, not of our code.
+  target_compile_options(camdepth_httplib INTERFACE -Wno-maybe-uninitialized)
+endif()
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(deploy)

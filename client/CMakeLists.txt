@@ -10,7 +10,7 @@ target_include_directories(camdepth_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(camdepth_client PUBLIC opencv_core
                       PRIVATE opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
-                      PkgConfig::HTTPLIB)
+                      camdepth_httplib)
 add_library(camdepth::client ALIAS camdepth_client)
 
 add_executable(camdepth-client main.cpp camera_info.cpp)

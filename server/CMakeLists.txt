@@ -2,6 +2,6 @@
 add_executable(camdepthd main.cpp config.cpp http.cpp metrics.cpp predict_request.cpp
                scheduler.cpp service.cpp systemd.cpp)
 target_link_libraries(camdepthd PRIVATE camdepth_engine camdepth_io camdepth_proto
-                      PkgConfig::HTTPLIB)
+                      camdepth_httplib)
 set_target_properties(camdepthd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 install(TARGETS camdepthd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
