@@ -83,7 +83,9 @@ class DaemonProcess {
 class ServerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    daemon_ = new DaemonProcess({"--http-threads", "40", "--queue-depth", "64"});
+    // A long deadline: under the sanitizers 32 requests take longer than the default 30 s.
+    daemon_ = new DaemonProcess(
+        {"--http-threads", "40", "--queue-depth", "64", "--deadline-ms", "900000"});
     ASSERT_FALSE(daemon_->url().empty()) << daemon_->log();
     ClientOptions o;
     o.url = daemon_->url();

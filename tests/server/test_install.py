@@ -23,7 +23,9 @@ class Install(unittest.TestCase):
         shutil.rmtree(cls.stage, ignore_errors=True)
         p = sh("cmake", "--install", BUILD_DIR, env=dict(os.environ, DESTDIR=cls.stage))
         assert p.returncode == 0, p.stdout + p.stderr
-        cache = open(os.path.join(BUILD_DIR, "CMakeCache.txt")).read()
+        with open(os.path.join(BUILD_DIR, "CMakeCache.txt")) as f:
+            cache = f.read()
+        cls.sanitized = "CAMDEPTH_SANITIZE:BOOL=ON" in cache
         prefix = re.search(r"^CMAKE_INSTALL_PREFIX:PATH=(.*)$", cache, re.M).group(1)
         cls.prefix = cls.stage + prefix
         cls.sysconf = cls.stage + ("/etc" if prefix == "/usr" else prefix + "/etc")
@@ -37,7 +39,8 @@ class Install(unittest.TestCase):
         self.assertTrue(os.path.exists(os.path.join(self.sysconf, "camdepth", "camdepthd.conf")))
 
     def test_unit_passes_systemd_analyze_verify(self):
-        unit = open(os.path.join(self.prefix, "lib/systemd/system/camdepthd.service")).read()
+        with open(os.path.join(self.prefix, "lib/systemd/system/camdepthd.service")) as f:
+            unit = f.read()
         for key in ["Type=notify", "WatchdogSec=", "User=camdepth", "ProtectSystem=strict",
                     "NoNewPrivileges=yes", "PrivateTmp=yes", "CapabilityBoundingSet=\n",
                     "RestrictAddressFamilies=", "CacheDirectory=camdepth"]:
@@ -77,7 +80,10 @@ class Install(unittest.TestCase):
         example_src = os.path.join(self.prefix, "share/doc/camdepth/client-example")
         build = os.path.join(WORK_DIR, "example-build")
         shutil.rmtree(build, ignore_errors=True)
-        p = sh("cmake", "-S", example_src, "-B", build, "-DCMAKE_PREFIX_PATH=" + self.prefix)
+        # A sanitized library needs a sanitized program around it.
+        flags = ["-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined"] if self.sanitized else []
+        p = sh("cmake", "-S", example_src, "-B", build, "-DCMAKE_PREFIX_PATH=" + self.prefix,
+               *flags)
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         p = sh("cmake", "--build", build)
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
