@@ -560,7 +560,7 @@ components:
         RFC 9457. type is urn:camdepth:problem:<slug>, one of malformed-request,
         undecodable-image, unauthorized, not-acceptable, too-large, unsupported-media-type,
         invalid-intrinsics, invalid-input, queue-full, unavailable, deadline-exceeded,
-        not-found, internal.
+        not-found, method-not-allowed, uri-too-long, internal.
       required: [type, title, status, detail]
       properties:
         type:

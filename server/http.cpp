@@ -18,46 +18,25 @@ std::string lower(std::string s) {
   return s;
 }
 
-const char* reason(int status) {
-  switch (status) {
-    case 400:
-      return "Bad Request";
-    case 401:
-      return "Unauthorized";
-    case 404:
-      return "Not Found";
-    case 405:
-      return "Method Not Allowed";
-    case 406:
-      return "Not Acceptable";
-    case 413:
-      return "Content Too Large";
-    case 415:
-      return "Unsupported Media Type";
-    case 422:
-      return "Unprocessable Content";
-    case 503:
-      return "Service Unavailable";
-    case 504:
-      return "Gateway Timeout";
-    default:
-      return status >= 500 ? "Internal Server Error" : "Bad Request";
-  }
-}
+// The errors httplib answers itself, before any route runs.
+struct HttplibError {
+  int status;
+  const char* title;
+  const char* slug;
+};
+const HttplibError kHttplibErrors[] = {
+    {400, "Bad Request", "malformed-request"},
+    {404, "Not Found", "not-found"},
+    {405, "Method Not Allowed", "method-not-allowed"},
+    {413, "Content Too Large", "too-large"},
+    {414, "URI Too Long", "uri-too-long"},
+};
 
-const char* slug_of(int status) {
-  switch (status) {
-    case 404:
-      return "not-found";
-    case 405:
-      return "method-not-allowed";
-    case 413:
-      return "too-large";
-    case 414:
-      return "uri-too-long";
-    default:
-      return status >= 500 ? "internal" : "malformed-request";
-  }
+HttplibError httplib_error(int status) {
+  for (const HttplibError& e : kHttplibErrors)
+    if (e.status == status) return e;
+  if (status >= 500) return {status, "Internal Server Error", "internal"};
+  return {status, "Bad Request", "malformed-request"};
 }
 
 HttpRequest convert(const httplib::Request& r, const std::string& id) {
@@ -77,10 +56,11 @@ HttpRequest convert(const httplib::Request& r, const std::string& id) {
   return req;
 }
 
-void apply(const HttpResponse& from, httplib::Response& to) {
+void apply(HttpResponse&& from, httplib::Response& to) {
   to.status = from.status;
   for (const auto& [k, v] : from.headers) to.set_header(k, v);
-  to.set_content(from.body, from.content_type.c_str());
+  to.set_header("Content-Type", from.content_type);
+  to.body = std::move(from.body);  // megabytes: moved, not copied
 }
 
 }  // namespace
@@ -141,11 +121,11 @@ struct HttpServer::Impl {
     const HttpRequest req = convert(r, request_id(r));
     HttpResponse res = dispatch(route, req);
     res.headers["X-Request-Id"] = req.id;
-    apply(res, out);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     log(req, res, seconds);
     if (observer) observer(route.name, res.status, seconds);
+    apply(std::move(res), out);
   }
 
   // Errors httplib answers itself (no route, body too large, malformed framing) get a problem
@@ -156,10 +136,10 @@ struct HttpServer::Impl {
     std::string detail = "no route for " + r.method + " " + r.path;
     if (out.status == 413) detail = "the request body is over the size limit";
     if (out.status == 400) detail = "the request could not be parsed";
-    HttpResponse res =
-        problem_response(out.status, slug_of(out.status), reason(out.status), detail, id);
+    const HttplibError e = httplib_error(out.status);
+    HttpResponse res = problem_response(out.status, e.slug, e.title, detail, id);
     res.headers["X-Request-Id"] = id;
-    apply(res, out);
+    apply(std::move(res), out);
     std::fprintf(stderr, "request id=%s %s %s status=%d\n", id.c_str(), r.method.c_str(),
                  r.path.c_str(), out.status);
     if (observer) observer("", out.status, 0);

@@ -7,19 +7,23 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace camdepth::server {
 
+// Views into the request as httplib holds it, valid while the handler runs: bodies are
+// megabytes, and a handler copies only what it keeps.
 struct FormPart {
-  std::string content, filename, content_type;
+  std::string_view content;
+  std::string filename, content_type;
 };
 
 struct HttpRequest {
   std::string id;  // X-Request-Id as sent, or one made up
   std::string method, path;
   std::map<std::string, std::string> headers;               // names in lower case
-  std::string body;                                         // empty for multipart bodies
+  std::string_view body;                                    // empty for multipart bodies
   std::map<std::string, FormPart> parts;                    // multipart/form-data parts by name
   std::multimap<std::string, std::string> duplicate_parts;  // names given more than once
   std::string header(const std::string& lower_case_name) const;

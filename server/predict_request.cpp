@@ -27,7 +27,8 @@ double finite(const std::string& name, double v) {
   return v;
 }
 
-double number_field(const std::string& name, const std::string& text) {
+double number_field(const std::string& name, std::string_view view) {
+  const std::string text(view);
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || end == text.c_str() || *end != '\0')
@@ -91,12 +92,12 @@ PredictRequest from_multipart(const HttpRequest& r) {
   p.outputs = io::default_outputs();
   if (const auto it = r.parts.find("outputs"); it != r.parts.end()) {
     std::vector<std::string> names;
-    std::stringstream s(it->second.content);
+    std::stringstream s{std::string(it->second.content)};
     for (std::string n; std::getline(s, n, ',');) names.push_back(n);
     p.outputs = outputs_from(names);
   }
   if (const auto it = r.parts.find("format"); it != r.parts.end())
-    p.format = format_from(it->second.content);
+    p.format = format_from(std::string(it->second.content));
   return p;
 }
 
@@ -108,7 +109,7 @@ double json_number(const json& j, const std::string& name) {
 PredictRequest from_json(const HttpRequest& r) {
   json j;
   try {
-    j = json::parse(r.body);
+    j = json::parse(r.body.begin(), r.body.end());
   } catch (const json::exception& e) {
     malformed(std::string("the body is not valid JSON: ") + e.what());
   }

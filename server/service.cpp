@@ -48,15 +48,18 @@ void Service::authorize(const HttpRequest& r) const {
                   {{"WWW-Authenticate", "Bearer realm=\"camdepth\""}});
 }
 
+std::map<std::string, std::string> Service::retry_after() const {
+  return {{"Retry-After", std::to_string(config_.retry_after_s)}};
+}
+
 Scheduler& Service::ready_scheduler() const {
   Scheduler* s = scheduler_.load();
-  const std::map<std::string, std::string> retry = {
-      {"Retry-After", std::to_string(config_.retry_after_s)}};
   if (draining_.load())
     throw HttpError(503, "unavailable", "Service Unavailable", "the service is shutting down",
-                    retry);
+                    retry_after());
   if (!s || !s->ready())
-    throw HttpError(503, "unavailable", "Service Unavailable", "the model is not ready yet", retry);
+    throw HttpError(503, "unavailable", "Service Unavailable", "the model is not ready yet",
+                    retry_after());
   return *s;
 }
 
@@ -109,14 +112,12 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   }
 
   std::future<JobResult> pending;
-  const std::map<std::string, std::string> retry = {
-      {"Retry-After", std::to_string(config_.retry_after_s)}};
   try {
     pending = scheduler.submit(image, req.k, deadline);
   } catch (const QueueFull& e) {
-    throw HttpError(503, "queue-full", "Service Unavailable", e.what(), retry);
+    throw HttpError(503, "queue-full", "Service Unavailable", e.what(), retry_after());
   } catch (const NotAccepting& e) {
-    throw HttpError(503, "unavailable", "Service Unavailable", e.what(), retry);
+    throw HttpError(503, "unavailable", "Service Unavailable", e.what(), retry_after());
   }
   if (pending.wait_until(deadline) != std::future_status::ready)
     throw HttpError(504, "deadline-exceeded", "Deadline exceeded",
@@ -182,14 +183,15 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
 
 void Service::model(const HttpRequest& r, HttpResponse& res) {
   authorize(r);
-  const Engine& engine = ready_scheduler().engine();
+  const Scheduler& scheduler = ready_scheduler();
+  const Engine& engine = scheduler.engine();
   const EngineInfo& info = engine.info();
   const Architecture& a = engine.architecture();
   json outputs = json::array();
   for (const io::OutputInfo& oi : io::output_table())
     outputs.push_back({{"name", oi.name}, {"unit", oi.unit}, {"png_scale", oi.png_scale}});
   json devices = json::array();
-  for (const auto& e : ready_scheduler().engines())
+  for (const auto& e : scheduler.engines())
     devices.push_back({{"name", e->info().device_name}, {"type", e->info().device_type}});
   res.body = json{
       {"id", info.model_id},

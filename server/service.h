@@ -31,7 +31,8 @@ class Service {
   void prometheus(const HttpRequest& r, HttpResponse& res);
 
   void authorize(const HttpRequest& r) const;
-  Scheduler& ready_scheduler() const;  // throws 503 when not ready
+  Scheduler& ready_scheduler() const;                      // throws 503 when not ready
+  std::map<std::string, std::string> retry_after() const;  // the header of every 503
   Clock::time_point deadline_of(const HttpRequest& r, Clock::time_point arrival) const;
 
   Config config_;
