@@ -3,21 +3,24 @@
 # sets, trains every network with the same budget, evaluates each on every test camera,
 # measures camera consistency, and writes OUT_DIR/table5.md and OUT_DIR/consistency.md.
 #
-# usage: tools/experiments/table5.sh OUT_DIR [--tiny] [--jobs N]
-#   --tiny   the CI configuration: a handful of images and steps, to show the pipeline runs
-#   --jobs N trainings run N at a time, one thread each (default 1)
+# usage: tools/experiments/table5.sh OUT_DIR [--tiny] [--jobs N] [--budget N]
+#   --tiny     the CI configuration: a handful of images and steps, to show the pipeline runs
+#   --jobs N   trainings run N at a time, one thread each (default 1)
+#   --budget N N times the training steps and rendered training scenes (default 1)
 # Steps whose results exist are skipped, and an interrupted training resumes from its last
 # checkpoint, so running the same command again continues an interrupted experiment.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
-out=${1:?usage: table5.sh OUT_DIR [--tiny] [--jobs N]}
+out=${1:?usage: table5.sh OUT_DIR [--tiny] [--jobs N] [--budget N]}
 shift
 tiny=0
 jobs=1
+budget=1
 while [[ $# -gt 0 ]]; do
   case $1 in
     --tiny) tiny=1 ;;
     --jobs) jobs=${2:?--jobs takes N}; shift ;;
+    --budget) budget=${2:?--budget takes N}; shift ;;
     *) echo "table5.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
@@ -32,6 +35,8 @@ else
   train_scenes=250 train_views=4 test_scenes=50 test_views=2 steps=500 batch=4
   consistency_images=40
 fi
+[[ $budget =~ ^[1-9][0-9]*$ ]] || { echo "table5.sh: --budget takes a positive integer" >&2; exit 2; }
+train_scenes=$((train_scenes * budget)) steps=$((steps * budget))
 mkdir -p "$out/data" "$out/runs" "$out/eval"
 log() { echo "[table5 $(date +%H:%M:%S)] $*" >&2; }
 
