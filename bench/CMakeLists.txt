@@ -4,10 +4,19 @@ find_package(benchmark REQUIRED)
 add_executable(camdepth_bench bench_main.cpp layer_bench.cpp)
 target_link_libraries(camdepth_bench PRIVATE camdepth_engine benchmark::benchmark)
 
-# Whole networks and per-layer tables for docs/PERFORMANCE.md.
-add_executable(camdepth_profile profile.cpp)
-target_link_libraries(camdepth_profile PRIVATE camdepth_engine)
-target_compile_definitions(camdepth_profile PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Whole networks and per-layer tables for docs/PERFORMANCE.md, side by side with libtorch.
+if(TARGET camdepth_train)
+  add_executable(camdepth_profile profile.cpp network_profile.cpp layer_profile.cpp
+                 torch_runner.cpp fma_peak.cpp process_memory.cpp)
+  target_link_libraries(camdepth_profile PRIVATE camdepth_engine camdepth_train)
+  target_compile_definitions(camdepth_profile PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  if(CAMDEPTH_BUILD_TESTS)
+    # The comparison itself: it fails when libtorch and the engine disagree on the output.
+    add_test(NAME profile_compare COMMAND camdepth_profile --compare --quick --repeats 1)
+    set_tests_properties(profile_compare PROPERTIES TIMEOUT 600 ENVIRONMENT
+                         "CAMDEPTH_CACHE_DIR=${CMAKE_BINARY_DIR}/tests/kernel-cache")
+  endif()
+endif()
 
 # The service around the engine: in-process against POST /v1/predict.
 add_executable(camdepth_service_latency service_latency.cpp)

@@ -27,19 +27,6 @@ ref::Tensor random_tensor(std::mt19937& rng, int n, int c, int h, int w) {
   return t;
 }
 
-namespace {
-
-size_t index_of(const DeviceTensor& d, int n, int c, int y, int x) {
-  const size_t pw = size_t(d.w) + 2 * d.halo, ph = size_t(d.h) + 2 * d.halo;
-  if (d.layout == Layout::kBlocked16) {
-    const int cb = d.offset + c / 16;
-    return (((size_t(n) * d.total + cb) * ph + y + d.halo) * pw + x + d.halo) * 16 + c % 16;
-  }
-  return ((size_t(n) * d.total + d.offset + c) * ph + y + d.halo) * pw + x + d.halo;
-}
-
-}  // namespace
-
 DeviceTensor alloc(int n, int c, int h, int w, Layout layout, int halo, int offset, int total,
                    float fill) {
   DeviceTensor d;
@@ -73,19 +60,14 @@ DeviceTensor upload(const ref::Tensor& t, Layout layout, int halo, int offset, i
   for (int n = 0; n < t.n; ++n)
     for (int c = 0; c < t.c; ++c)
       for (int y = 0; y < t.h; ++y)
-        for (int x = 0; x < t.w; ++x) host[index_of(d, n, c, y, x)] = t.at(n, c, y, x);
+        for (int x = 0; x < t.w; ++x) host[d.index(n, c, y, x)] = t.at(n, c, y, x);
   device().queue().enqueueWriteBuffer(d.buffer, CL_TRUE, 0, host.size() * 4, host.data());
   return d;
 }
 
 ref::Tensor download(const DeviceTensor& d, int channels) {
-  std::vector<float> host(d.floats());
-  device().queue().enqueueReadBuffer(d.buffer, CL_TRUE, 0, host.size() * 4, host.data());
   ref::Tensor t(d.n, channels, d.h, d.w);
-  for (int n = 0; n < d.n; ++n)
-    for (int c = 0; c < channels; ++c)
-      for (int y = 0; y < d.h; ++y)
-        for (int x = 0; x < d.w; ++x) t.at(n, c, y, x) = host[index_of(d, n, c, y, x)];
+  t.data = camdepth::download(device(), d, channels);
   return t;
 }
 

@@ -8,8 +8,10 @@ packages=(
   libgtest-dev libbenchmark-dev jq file
   python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
 )
-# libtorch is for training and reference tests only; the engine never links it.
-if [ "${CAMDEPTH_WITH_TORCH:-1}" = 1 ]; then packages+=(libtorch-dev); fi
+# libtorch is for training, reference tests and the libtorch comparison only; the engine never
+# links it. Debian's libtorch takes the system BLAS: OpenBLAS (OpenMP build, sharing libtorch's
+# threads) instead of the reference BLAS, which runs its up-convolutions at 3 GFLOP/s.
+if [ "${CAMDEPTH_WITH_TORCH:-1}" = 1 ]; then packages+=(libtorch-dev libopenblas0-openmp); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -13,6 +13,27 @@ size_t DeviceTensor::floats() const {
   return body + slack;
 }
 
+size_t DeviceTensor::index(int in, int c, int y, int x) const {
+  const size_t pw = size_t(w) + 2 * halo, ph = size_t(h) + 2 * halo;
+  if (layout == Layout::kBlocked16) {
+    const int cb = offset + c / 16;
+    return (((size_t(in) * total + cb) * ph + y + halo) * pw + x + halo) * 16 + c % 16;
+  }
+  return ((size_t(in) * total + offset + c) * ph + y + halo) * pw + x + halo;
+}
+
+std::vector<float> download(Device& d, const DeviceTensor& t, int channels) {
+  std::vector<float> host(t.floats());
+  d.queue().enqueueReadBuffer(t.buffer, CL_TRUE, 0, host.size() * 4, host.data());
+  std::vector<float> out(size_t(t.n) * channels * t.h * t.w);
+  size_t i = 0;
+  for (int n = 0; n < t.n; ++n)
+    for (int c = 0; c < channels; ++c)
+      for (int y = 0; y < t.h; ++y)
+        for (int x = 0; x < t.w; ++x) out[i++] = host[t.index(n, c, y, x)];
+  return out;
+}
+
 namespace {
 
 cl::Buffer upload(Device& d, const std::vector<float>& v) {

@@ -20,7 +20,12 @@ struct DeviceTensor {
   int total = 0, offset = 0, span = 0;
 
   size_t floats() const;  // buffer size this tensor needs, slack for tile over-reads included
+  // Float index of channel c (of the view) at pixel (y, x) of sample n in the buffer.
+  size_t index(int n, int c, int y, int x) const;
 };
+
+// Channels [0, channels) of the view, read back (blocking) as dense NCHW.
+std::vector<float> download(Device& d, const DeviceTensor& t, int channels);
 
 struct PackedConv {
   cl::Buffer weights, bias;
