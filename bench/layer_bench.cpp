@@ -48,6 +48,7 @@ void BM_Conv(benchmark::State& state) {
 BENCHMARK(BM_Conv)
     ->ArgNames({"cin", "cout", "k", "w", "h"})
     ->Args({32, 32, 3, 160, 120})
+    ->Args({48, 48, 3, 160, 120})
     ->Args({64, 64, 3, 80, 60})
     ->Args({128, 128, 3, 40, 30})
     ->Args({256, 256, 3, 40, 30})

@@ -28,9 +28,9 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
   const size_t plane = (size_t)(in_h + 2 * in_halo) * pitch_w * 16;
   const int step = stride * 16;
 
-  float16 acc[2][PIX];
+  float16 acc[3][PIX];
 #pragma unroll
-  for (int c = 0; c < 2; ++c)
+  for (int c = 0; c < 3; ++c)
 #pragma unroll
     for (int p = 0; p < PIX; ++p) acc[c][p] = (float16)(0.0f);
 
@@ -47,11 +47,13 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
       for (int ci = 0; ci < 16; ++ci) {
         const float16 w0 = wp[ci * COB];
         const float16 w1 = COB > 1 ? wp[ci * COB + 1] : (float16)(0.0f);
+        const float16 w2 = COB > 2 ? wp[ci * COB + 2] : (float16)(0.0f);
 #pragma unroll
         for (int p = 0; p < PIX; ++p) {
           const float16 x = (float16)(ip[p * step + ci]);
           acc[0][p] = fma(x, w0, acc[0][p]);
           if (COB > 1) acc[1][p] = fma(x, w1, acc[1][p]);
+          if (COB > 2) acc[2][p] = fma(x, w2, acc[2][p]);
         }
       }
       wp += 16 * COB;
@@ -91,6 +93,12 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
       groups
 
 // Stride 1 is compiled separately so that input offsets fold into the loads' immediates.
+// 48 output channels per item (COB 3) serve widths of 48 and 144: with 16 or 32 per item those
+// layers lose a fifth of their speed to reloading the input.
+__kernel void conv2d_blocked_co48(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 3, 0); }
+__kernel void conv2d_blocked_s1_co48(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 1);
+}
 __kernel void conv2d_blocked_co32(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 2, 0); }
 __kernel void conv2d_blocked_co16(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 1, 0); }
 __kernel void conv2d_blocked_s1_co32(CONV_BLOCKED_ARGS) {

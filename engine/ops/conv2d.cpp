@@ -43,7 +43,8 @@ cl::Buffer upload(Device& d, const std::vector<float>& v) {
 
 void choose_tiling(PackedConv& c) {
   const int blocks = (c.cout + 15) / 16;
-  c.out_per_item = blocks % 2 == 0 ? 2 : 1;
+  // Plain-input (stem) convolutions have 16 and 32 channel variants only.
+  c.out_per_item = blocks % 2 == 0 ? 2 : blocks % 3 == 0 && !c.plain_input ? 3 : 1;
   c.groups = blocks / c.out_per_item;
 }
 
@@ -95,7 +96,7 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   const char* family = c.plain_input   ? "conv2d_plain_co"
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
                                        : "conv2d_blocked_co";
-  const std::string name = std::string(family) + (c.out_per_item == 2 ? "32" : "16");
+  const std::string name = std::string(family) + std::to_string(16 * c.out_per_item);
   cl::Kernel& k = d.kernel(name);
   int a = 0;
   k.setArg(a++, in.buffer);

@@ -31,7 +31,7 @@ struct PackedConv {
   cl::Buffer weights, bias;
   bool transposed = false, plain_input = false;
   int cin = 0, cout = 0, kernel = 1, stride = 1, pad = 0;
-  int out_per_item = 2;  // channel blocks per work-item (1 or 2)
+  int out_per_item = 2;  // channel blocks per work-item (1, 2 or 3)
   int groups = 0;        // work-item groups along output channels
 };
 
