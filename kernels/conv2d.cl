@@ -176,3 +176,79 @@ inline void conv_plain_tile(__global const float* in, int in_ct, int in_h, int i
 
 __kernel void conv2d_plain_co32(CONV_PLAIN_ARGS) { conv_plain_tile(CONV_PLAIN_PASS, 2); }
 __kernel void conv2d_plain_co16(CONV_PLAIN_ARGS) { conv_plain_tile(CONV_PLAIN_PASS, 1); }
+
+// Convolutions with few outputs (the prediction heads: 2 or 5 channels) on blocked input.
+// A 16-channel tile would spend 16 lanes of FMAs on 2 or 5 useful channels; here each
+// work-item keeps one float16 accumulator per output channel and pixel, multiplying 16 input
+// channels lane by lane, and sums across the lanes once at the end. Weights are packed as
+// [cin/16][k*k][CO][16 ci]. The output is one block with lanes CO..15 zero.
+// The arguments are those of conv_blocked_tile (groups is 1).
+inline void conv_few_tile(__global const float* in, int in_cbt, int in_h, int in_w, int in_halo,
+                          int in_cb0, int cin_blocks, __global const float* wt,
+                          __global const float* bias, __global float* out, int out_cbt,
+                          int out_h, int out_w, int out_halo, int out_cb0,
+                          __global const float* res, int res_cbt, int res_halo, int res_cb0,
+                          int has_res, int k, int stride, int pad, int act, float slope,
+                          int groups, const int CO, const int SP) {
+  const int ox0 = get_global_id(0) * SP;
+  const int oy = get_global_id(1);
+  const int n = get_global_id(2);
+  const int kk = k * k;
+  const int pitch_w = in_w + 2 * in_halo;
+  const size_t plane = (size_t)(in_h + 2 * in_halo) * pitch_w * 16;
+  const int step = stride * 16;
+
+  float16 acc[5][8];
+#pragma unroll
+  for (int c = 0; c < 5; ++c)
+#pragma unroll
+    for (int p = 0; p < 8; ++p) acc[c][p] = (float16)(0.0f);
+
+  __global const float* ibase = in + blocked_index(n, in_cb0, oy * stride - pad, ox0 * stride - pad,
+                                                   in_cbt, in_h, in_w, in_halo);
+  __global const float16* wp = (__global const float16*)wt;
+  for (int cb = 0; cb < cin_blocks; ++cb) {
+    __global const float* icb = ibase + cb * plane;
+    for (int t = 0; t < kk; ++t) {
+      const int ky = t / k;
+      const int kx = t - ky * k;
+      __global const float* ip = icb + (ky * pitch_w + kx) * 16;
+      float16 x[8];
+#pragma unroll
+      for (int p = 0; p < SP; ++p) x[p] = vload16(0, ip + p * step);
+#pragma unroll
+      for (int c = 0; c < CO; ++c) {
+        const float16 w = wp[c];
+#pragma unroll
+        for (int p = 0; p < SP; ++p) acc[c][p] = fma(x[p], w, acc[c][p]);
+      }
+      wp += CO;
+    }
+  }
+
+#pragma unroll
+  for (int p = 0; p < SP; ++p) {
+    const int ox = ox0 + p;
+    if (ox < out_w) {
+      float v[16];
+#pragma unroll
+      for (int c = 0; c < 16; ++c) v[c] = 0.0f;
+#pragma unroll
+      for (int c = 0; c < CO; ++c) {
+        const float8 h8 = acc[c][p].lo + acc[c][p].hi;
+        const float4 h4 = h8.lo + h8.hi;
+        const float2 h2 = h4.lo + h4.hi;
+        v[c] = h2.x + h2.y + bias[c];
+      }
+      float16 o = vload16(0, v);
+      if (has_res)
+        o += vload16(0, res + blocked_index(n, res_cb0, oy, ox, res_cbt, out_h, out_w, res_halo));
+      vstore16(activate16(o, act, slope), 0,
+               out + blocked_index(n, out_cb0, oy, ox, out_cbt, out_h, out_w, out_halo));
+    }
+  }
+}
+
+// SP pixels per item: CO * SP accumulators plus SP inputs stay within 32 vector registers.
+__kernel void conv2d_few_co2(CONV_BLOCKED_ARGS) { conv_few_tile(CONV_BLOCKED_PASS, 2, 8); }
+__kernel void conv2d_few_co5(CONV_BLOCKED_ARGS) { conv_few_tile(CONV_BLOCKED_PASS, 5, 4); }

@@ -185,7 +185,7 @@ TEST(PredictionHeads, MatchesReference) {
   for (int i = 0; i < 8; ++i) {
     const bool normals = i % 2, softplus = (i / 2) % 2;
     const std::optional<float> fn = i >= 4 ? std::optional<float>(100.f) : std::nullopt;
-    const int n = 2, h = 1 + int(rng() % 17), w = 1 + int(rng() % 19);
+    const int n = 2, h = 1 + int(rng() % 17), w = 1 + int(rng() % 40);
     const int kc = head_channels(normals);
     const ref::Tensor raw = random_tensor(rng, n, kc, h, w);
     const std::vector<Intrinsics> k = {{80, 90, 30, 20}, {200, 180, 10, 40}};

@@ -54,6 +54,25 @@ std::vector<float> padded_bias(const ConvWeights& w, int cout) {
   return b;
 }
 
+PackedConv pack_few_outputs(Device& d, PackedConv c, const ConvWeights& w,
+                            const std::vector<int>& input_channels) {
+  c.few_outputs = c.cout;
+  c.groups = 1;
+  const int kk = c.kernel * c.kernel, phys = static_cast<int>(input_channels.size());
+  std::vector<float> packed(size_t(phys) * kk * c.cout, 0.f);
+  for (int p = 0; p < phys; ++p) {
+    const int ci = input_channels[p];
+    if (ci < 0) continue;
+    for (int t = 0; t < kk; ++t)
+      for (int co = 0; co < c.cout; ++co)
+        packed[((size_t(p / 16) * kk + t) * c.cout + co) * 16 + p % 16] =
+            w.weight[(size_t(co) * c.cin + ci) * kk + t];
+  }
+  c.weights = upload(d, packed);
+  c.bias = upload(d, padded_bias(w, c.cout));
+  return c;
+}
+
 }  // namespace
 
 PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int kernel, int stride,
@@ -68,6 +87,7 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
   choose_tiling(c);
   const int kk = kernel * kernel, cob = c.out_per_item;
   const int phys = static_cast<int>(input_channels.size());
+  if (!plain_input && (cout == 2 || cout == 5)) return pack_few_outputs(d, c, w, input_channels);
   std::vector<float> packed(size_t(c.groups) * phys * kk * cob * 16, 0.f);
   // Blocked: [group][cin/16][tap][16 ci][cob*16 co]; plain: [group][cin][tap][cob*16 co].
   for (int g = 0; g < c.groups; ++g)
@@ -96,7 +116,9 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   const char* family = c.plain_input   ? "conv2d_plain_co"
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
                                        : "conv2d_blocked_co";
-  const std::string name = std::string(family) + std::to_string(16 * c.out_per_item);
+  const std::string name = c.few_outputs
+                               ? "conv2d_few_co" + std::to_string(c.few_outputs)
+                               : std::string(family) + std::to_string(16 * c.out_per_item);
   cl::Kernel& k = d.kernel(name);
   int a = 0;
   k.setArg(a++, in.buffer);
@@ -130,7 +152,7 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   k.setArg(a++, static_cast<int>(act));
   k.setArg(a++, slope);
   k.setArg(a++, c.groups);
-  const int pix = d.params().conv_pixels;
+  const int pix = c.few_outputs == 2 ? 8 : c.few_outputs == 5 ? 4 : d.params().conv_pixels;
   d.launch(k, cl::NDRange((out.w + pix - 1) / pix, out.h, size_t(out.n) * c.groups));
 }
 

@@ -19,7 +19,7 @@ void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_s
   k.setArg(a++, out.total);
   k.setArg(a++, out.halo);
   k.setArg(a++, out.offset);
-  d.launch(k, cl::NDRange(raw.w, raw.h, raw.n));
+  d.launch(k, cl::NDRange((raw.w + 15) / 16, raw.h, raw.n));
 }
 
 }  // namespace camdepth

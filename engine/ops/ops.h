@@ -33,6 +33,9 @@ struct PackedConv {
   int cin = 0, cout = 0, kernel = 1, stride = 1, pad = 0;
   int out_per_item = 2;  // channel blocks per work-item (1, 2 or 3)
   int groups = 0;        // work-item groups along output channels
+  // 2 or 5 outputs (the prediction heads): the few-outputs kernel, weights packed
+  // [cin/16][tap][cout][16 ci]; 0: the tiled kernels.
+  int few_outputs = 0;
 };
 
 // input_channels[i]: the logical input channel stored at physical channel i of the input view
