@@ -185,11 +185,10 @@ __kernel void conv2d_plain_co16(CONV_PLAIN_ARGS) { conv_plain_tile(CONV_PLAIN_PA
 // The arguments are those of conv_blocked_tile (groups is 1).
 inline void conv_few_tile(__global const float* in, int in_cbt, int in_h, int in_w, int in_halo,
                           int in_cb0, int cin_blocks, __global const float* wt,
-                          __global const float* bias, __global float* out, int out_cbt,
-                          int out_h, int out_w, int out_halo, int out_cb0,
-                          __global const float* res, int res_cbt, int res_halo, int res_cb0,
-                          int has_res, int k, int stride, int pad, int act, float slope,
-                          int groups, const int CO, const int SP) {
+                          __global const float* bias, __global float* out, int out_cbt, int out_h,
+                          int out_w, int out_halo, int out_cb0, __global const float* res,
+                          int res_cbt, int res_halo, int res_cb0, int has_res, int k, int stride,
+                          int pad, int act, float slope, int groups, const int CO, const int SP) {
   const int ox0 = get_global_id(0) * SP;
   const int oy = get_global_id(1);
   const int n = get_global_id(2);
