@@ -68,8 +68,9 @@ target_link_libraries(camdepth_engine PUBLIC OpenCL::OpenCL opencv_core opencv_i
 target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
 
 # Image and map files: decoding inputs, encoding outputs (the commands, the daemon, the client).
-add_library(camdepth_io STATIC io/images.cpp io/maps.cpp io/outputs.cpp)
-target_link_libraries(camdepth_io PUBLIC camdepth_engine opencv_imgcodecs)
+find_package(ZLIB REQUIRED)
+add_library(camdepth_io STATIC io/images.cpp io/maps.cpp io/outputs.cpp io/png.cpp)
+target_link_libraries(camdepth_io PUBLIC camdepth_engine opencv_imgcodecs ZLIB::ZLIB)
 
 # Data: the renderer and the data set readers (OpenCV only; no libtorch).
 add_library(camdepth_data STATIC

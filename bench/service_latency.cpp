@@ -4,6 +4,7 @@
 // inference, encode, base64, HTTP, and the client's decoding). Medians of repeated runs,
 // after a warm-up, one request at a time.
 // usage: service_latency --server URL IMAGE F CX CY [--repeats N] [--format exr|png]
+//                        [--png-level L]   (the daemon's png_level; match it)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   std::string server, format = "exr";
   std::vector<std::string> pos;
-  int repeats = 15;
+  int repeats = 15, png_level = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--server" && i + 1 < argc)
@@ -57,11 +58,15 @@ int main(int argc, char** argv) {
       repeats = std::atoi(argv[++i]);
     else if (a == "--format" && i + 1 < argc)
       format = argv[++i];
+    else if (a == "--png-level" && i + 1 < argc)  // as the daemon's png_level (default 0)
+      png_level = std::atoi(argv[++i]);
     else
       pos.push_back(a);
   }
   if (server.empty() || pos.size() != 4 || repeats < 1) {
-    std::fprintf(stderr, "usage: service_latency --server URL IMAGE F CX CY [--repeats N]\n");
+    std::fprintf(stderr,
+                 "usage: service_latency --server URL IMAGE F CX CY [--repeats N] [--format "
+                 "exr|png] [--png-level L]\n");
     return 2;
   }
   const std::string bytes = read_file(pos[0]);
@@ -77,7 +82,7 @@ int main(int argc, char** argv) {
     const cv::Mat image = camdepth::io::decode_rgb(bytes);
     const camdepth::Prediction p = engine->predict(image, k);
     for (const auto o : camdepth::io::default_outputs())
-      camdepth::io::encode(p, image, o, map_format);
+      camdepth::io::encode(p, image, o, map_format, png_level);
   });
 
   camdepth::ClientOptions co;

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/error.h"
+#include "io/png.h"
 
 namespace camdepth::io {
 namespace {
@@ -103,7 +104,8 @@ cv::Mat depth_preview(const cv::Mat& inverse_depth) {
   return colour;
 }
 
-EncodedOutput encode(const Prediction& p, const cv::Mat& image, Output o, MapFormat f) {
+EncodedOutput encode(const Prediction& p, const cv::Mat& image, Output o, MapFormat f,
+                     int png_level) {
   EncodedOutput e;
   e.output = o;
   e.width = p.inverse_depth.cols;
@@ -124,7 +126,11 @@ EncodedOutput encode(const Prediction& p, const cv::Mat& image, Output o, MapFor
     e.format = "png";
     e.media_type = "image/png";
     e.scale = info(o).png_scale;
-    e.bytes = encode_image(to_png16(value_map(p, o), info(o)), ".png");
+    if (png_level < 0)
+      e.bytes = encode_image(to_png16(value_map(p, o), info(o)), ".png");
+    else  // RGB normals as they are: this writer takes the channels in file order
+      e.bytes = encode_png16(to_png16(o == Output::kNormals ? p.normals : value_map(p, o), info(o)),
+                             png_level);
   }
   return e;
 }

@@ -20,7 +20,10 @@ struct EncodedOutput {
 
 // image: the RGB input the prediction was made for (colours of the point cloud).
 // preview is always an 8-bit colour PNG and points always a binary PLY, whatever the format.
-EncodedOutput encode(const Prediction& p, const cv::Mat& image, Output o, MapFormat f);
+// png_level: -1 writes 16-bit PNG maps through OpenCV (small files); 0-9 through io/png.h at
+// that zlib level (0: stored, the fastest).
+EncodedOutput encode(const Prediction& p, const cv::Mat& image, Output o, MapFormat f,
+                     int png_level = -1);
 
 // Writes every requested output into dir as <name>.<format>.
 void write_outputs(const Prediction& p, const cv::Mat& image, const std::vector<Output>& outputs,

@@ -62,6 +62,7 @@ void set_key(Config& c, const std::string& key, const std::string& v) {
   if (key == "batch_wait_ms") return void(c.batch_wait_ms = int(integer(key, v, 0, 10000)));
   if (key == "deadline_ms") return void(c.deadline_ms = int(integer(key, v, 1, 3600000)));
   if (key == "http_threads") return void(c.http_threads = int(integer(key, v, 1, 1024)));
+  if (key == "png_level") return void(c.png_level = int(integer(key, v, -1, 9)));
   if (key == "retry_after_s") return void(c.retry_after_s = int(integer(key, v, 1, 3600)));
   throw std::runtime_error("unknown key '" + key + "'");
 }

@@ -24,6 +24,8 @@ struct Config {
   int deadline_ms = 30000;  // per request; a request header may lower it
   int http_threads = 16;    // connections served at once
   int retry_after_s = 1;    // in 503 responses
+  // zlib level of 16-bit PNG maps (io/png.h): 0 stores them, the fastest; -1: OpenCV's writer.
+  int png_level = 0;
 };
 
 // Throws std::runtime_error naming the file, line and key on any bad line or value.

@@ -134,7 +134,7 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
 
   std::vector<io::EncodedOutput> encoded;
   for (const io::Output o : req.outputs)
-    encoded.push_back(io::encode(result.prediction, image, o, req.format));
+    encoded.push_back(io::encode(result.prediction, image, o, req.format, config_.png_level));
   const double total = seconds_since(arrival);
   const std::string timing = "queue;dur=" + std::to_string(result.queue_seconds * 1000) +
                              ", inference;dur=" + std::to_string(result.inference_seconds * 1000) +

@@ -63,6 +63,10 @@ target_compile_definitions(test_scheduler PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_S
                            CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
 gtest_discover_tests(test_scheduler DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+add_executable(test_png test_png.cpp)
+target_link_libraries(test_png PRIVATE camdepth_io GTest::gtest_main)
+gtest_discover_tests(test_png DISCOVERY_TIMEOUT 60)
+
 add_executable(test_wire test_wire.cpp)
 target_link_libraries(test_wire PRIVATE camdepth_proto GTest::gtest_main)
 gtest_discover_tests(test_wire DISCOVERY_TIMEOUT 60)

@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config clang-format
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
-  libopencv-dev libcpp-httplib-dev nlohmann-json3-dev
+  libopencv-dev libcpp-httplib-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libbenchmark-dev jq file
   python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
 )
