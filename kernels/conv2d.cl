@@ -100,6 +100,17 @@ __kernel void conv2d_blocked_s1_co48(CONV_BLOCKED_ARGS) {
   conv_blocked_tile(CONV_BLOCKED_PASS, 3, 1);
 }
 __kernel void conv2d_blocked_co32(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 2, 0); }
+// Stride 2 (the encoder's down-sampling convolutions) likewise: with the stride a run-time
+// value they ran at 55-65% of the stride-1 speed.
+__kernel void conv2d_blocked_s2_co16(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 2);
+}
+__kernel void conv2d_blocked_s2_co32(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 2);
+}
+__kernel void conv2d_blocked_s2_co48(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 2);
+}
 __kernel void conv2d_blocked_co16(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 1, 0); }
 __kernel void conv2d_blocked_s1_co32(CONV_BLOCKED_ARGS) {
   conv_blocked_tile(CONV_BLOCKED_PASS, 2, 1);

@@ -29,6 +29,19 @@ void Scheduler::warm_up(int width, int height, const Intrinsics& k) {
   accepting_ = true;
 }
 
+Scheduler::Arrival::Arrival(Scheduler& s) : scheduler_(s) {
+  std::lock_guard<std::mutex> lock(s.mutex_);
+  ++s.arriving_;
+}
+
+Scheduler::Arrival::~Arrival() {
+  {
+    std::lock_guard<std::mutex> lock(scheduler_.mutex_);
+    --scheduler_.arriving_;
+  }
+  scheduler_.wake_.notify_all();  // a worker waiting for this one may stop waiting
+}
+
 std::future<JobResult> Scheduler::submit(const cv::Mat& rgb, const Intrinsics& k,
                                          Clock::time_point deadline) {
   auto job = std::make_unique<Job>();
@@ -70,7 +83,8 @@ std::vector<std::unique_ptr<Scheduler::Job>> Scheduler::take_batch(
       batch.clear();
     }
   }
-  // Fill the batch with queued jobs of the same network size, waiting a little for more.
+  // Fill the batch with queued jobs of the same network size, waiting a little for more while
+  // requests are still arriving.
   const auto fill_until = Clock::now() + options_.batch_wait;
   while (static_cast<int>(batch.size()) < options_.max_batch) {
     const auto same = std::find_if(queue_.begin(), queue_.end(), [&](const auto& j) {
@@ -81,7 +95,9 @@ std::vector<std::unique_ptr<Scheduler::Job>> Scheduler::take_batch(
       queue_.erase(same);
       continue;
     }
-    if (stopping_ || wake_.wait_until(lock, fill_until) == std::cv_status::timeout) break;
+    if (stopping_ || arriving_ == 0 ||
+        wake_.wait_until(lock, fill_until) == std::cv_status::timeout)
+      break;
   }
   return batch;
 }

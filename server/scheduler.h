@@ -3,7 +3,9 @@
 //
 // A bounded FIFO of jobs; one worker thread per engine (one engine per OpenCL device in use).
 // A worker takes the oldest job and, when more jobs of the same network input size are queued,
-// runs up to max_batch of them as one batch, waiting at most batch_wait for the batch to fill.
+// runs up to max_batch of them as one batch, waiting at most batch_wait for the batch to fill,
+// and only while other requests are on their way (see Arrival): a lone request waits for
+// nothing.
 // A job whose deadline passes in the queue is failed without running. shutdown() stops
 // accepting, lets the workers finish every queued job, and joins them.
 //
@@ -66,6 +68,19 @@ class Scheduler {
   std::future<JobResult> submit(const cv::Mat& rgb, const Intrinsics& k,
                                 Clock::time_point deadline);
 
+  // A request being received and decoded, from the handler's start until its submit(): while
+  // any is alive, a worker holding a part-filled batch waits (up to batch_wait) for it.
+  class Arrival {
+   public:
+    explicit Arrival(Scheduler& s);
+    ~Arrival();
+    Arrival(const Arrival&) = delete;
+    Arrival& operator=(const Arrival&) = delete;
+
+   private:
+    Scheduler& scheduler_;
+  };
+
   void shutdown();  // idempotent
   bool ready() const;
   int depth() const;
@@ -88,6 +103,7 @@ class Scheduler {
   std::condition_variable wake_;
   std::deque<std::unique_ptr<Job>> queue_;
   bool accepting_ = false, stopping_ = false;
+  int arriving_ = 0;  // live Arrivals
   std::vector<Clock::time_point> beats_;
   std::vector<std::thread> workers_;
 };

@@ -1,6 +1,7 @@
 #include "server/service.h"
 
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "engine/error.h"
 #include "io/images.h"
@@ -82,6 +83,8 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   authorize(r);
   Scheduler& scheduler = ready_scheduler();
   const Clock::time_point deadline = deadline_of(r, arrival);
+  std::optional<Scheduler::Arrival> arriving;
+  arriving.emplace(scheduler);  // until submitted: a worker may wait for this request's batch
   const PredictRequest req = parse_predict(r);
 
   Limits limits;
@@ -114,6 +117,7 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   std::future<JobResult> pending;
   try {
     pending = scheduler.submit(image, req.k, deadline);
+    arriving.reset();
   } catch (const QueueFull& e) {
     throw HttpError(503, "queue-full", "Service Unavailable", e.what(), retry_after());
   } catch (const NotAccepting& e) {

@@ -57,13 +57,25 @@ TEST(Scheduler, BatchesEqualSizesAndABadJobFailsAlone) {
 }
 
 TEST(Scheduler, SameSizeJobsShareABatch) {
-  auto s = make(16, 4, 300);
+  auto s = make(16, 4, 10000);
   std::vector<std::future<JobResult>> f;
-  for (int i = 0; i < 3; ++i)
-    f.push_back(s->submit(image(96, 64, 50 * i), {80, 80, 48, 32}, in_seconds(60)));
-  int most = 0;
-  for (auto& x : f) most = std::max(most, x.get().batch_size);
-  EXPECT_GE(most, 2);
+  {
+    const Scheduler::Arrival more(*s);  // as the HTTP handler of a request still arriving
+    for (int i = 0; i < 3; ++i)
+      f.push_back(s->submit(image(96, 64, 50 * i), {80, 80, 48, 32}, in_seconds(60)));
+  }  // the batch closes here, not after 10 s
+  for (auto& x : f) {
+    ASSERT_EQ(x.wait_for(std::chrono::seconds(8)), std::future_status::ready);
+    EXPECT_EQ(x.get().batch_size, 3);
+  }
+}
+
+TEST(Scheduler, ALoneRequestDoesNotWaitForABatch) {
+  auto s = make(16, 4, 60000);
+  auto f = s->submit(image(96, 64, 80), {80, 80, 48, 32}, in_seconds(120));
+  // Nothing else is arriving, so the worker must not sit out the 60 s batch wait.
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(20)), std::future_status::ready);
+  EXPECT_EQ(f.get().batch_size, 1);
 }
 
 TEST(Scheduler, FullQueueDeadlinesAndShutdown) {

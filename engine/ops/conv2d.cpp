@@ -115,6 +115,7 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   if (in.halo < c.pad) fail(ErrorKind::kDevice, "conv input halo smaller than its padding");
   const char* family = c.plain_input   ? "conv2d_plain_co"
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
+                       : c.stride == 2 ? "conv2d_blocked_s2_co"
                                        : "conv2d_blocked_co";
   const std::string name = c.few_outputs
                                ? "conv2d_few_co" + std::to_string(c.few_outputs)
