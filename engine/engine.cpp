@@ -1,5 +1,6 @@
 #include "engine/engine.h"
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/device.h"
@@ -55,8 +56,30 @@ Executor& Engine::plan_for(int n, int h, int w) const {
       std::rotate(plans_.begin(), plans_.begin() + i, plans_.begin() + i + 1);  // most recent first
       return *plans_.front().second;
     }
+  // Plans run one at a time (the mutex), so plans of one input size share their activation
+  // buffers: a smaller batch takes the buffers of the largest cached one, and a new largest
+  // batch replaces the smaller ones, which are planned again from its buffers when needed.
+  const Executor* largest = nullptr;
+  int largest_n = 0;
+  for (const auto& [k, ex] : plans_)
+    if (std::get<1>(k) == h && std::get<2>(k) == w && std::get<0>(k) > largest_n) {
+      largest = ex.get();
+      largest_n = std::get<0>(k);
+    }
+  const Graph graph = build_graph(model_.arch, n, h, w);
+  std::unique_ptr<Executor> ex;
+  if (largest && largest_n > n) {
+    ex =
+        std::make_unique<Executor>(*device_, graph, *weights_, true, largest->activation_buffers());
+  } else {
+    ex = std::make_unique<Executor>(*device_, graph, *weights_);
+    plans_.erase(std::remove_if(plans_.begin(), plans_.end(),
+                                [&](const auto& p) {
+                                  return std::get<1>(p.first) == h && std::get<2>(p.first) == w;
+                                }),
+                 plans_.end());
+  }
   if (static_cast<int>(plans_.size()) >= std::max(1, options_.max_cached_plans)) plans_.pop_back();
-  auto ex = std::make_unique<Executor>(*device_, build_graph(model_.arch, n, h, w), *weights_);
   plans_.insert(plans_.begin(), {key, std::move(ex)});
   return *plans_.front().second;
 }

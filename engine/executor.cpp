@@ -42,12 +42,13 @@ PackedWeights pack_weights(Device& d, const Graph& g,
   return packed;
 }
 
-Executor::Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers)
+Executor::Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers,
+                   const std::vector<cl::Buffer>& reuse)
     : device_(d), graph_(g), weights_(weights) {
-  plan(share_buffers);
+  plan(share_buffers, reuse);
 }
 
-void Executor::plan(bool share_buffers) {
+void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
   const auto& tensors = graph_.tensors;
   const size_t count = tensors.size();
   halo_.assign(count, 0);
@@ -91,6 +92,22 @@ void Executor::plan(bool share_buffers) {
   };
   std::vector<Slot> slots;
   std::vector<int> slot_of(count, -1);
+  std::vector<std::pair<cl::Buffer, size_t>> spare;
+  for (const cl::Buffer& b : reuse) spare.push_back({b, b.getInfo<CL_MEM_SIZE>()});
+  // The smallest spare buffer that fits, else a new one.
+  auto new_slot = [&](size_t bytes) -> Slot {
+    int fit = -1;
+    for (size_t i = 0; i < spare.size(); ++i)
+      if (spare[i].second >= bytes && (fit < 0 || spare[i].second < spare[fit].second))
+        fit = static_cast<int>(i);
+    if (fit >= 0) {
+      Slot s{spare[fit].first, spare[fit].second, false};
+      spare.erase(spare.begin() + fit);
+      return s;
+    }
+    device_bytes_ += bytes;
+    return {cl::Buffer(device_.context(), CL_MEM_READ_WRITE, bytes), bytes, false};
+  };
   buffer_of_.resize(count);
   for (int i = 0; i < end; ++i) {
     for (size_t t = 0; t < count; ++t) {
@@ -102,8 +119,7 @@ void Executor::plan(bool share_buffers) {
             (best < 0 || slots[s].bytes < slots[best].bytes))
           best = static_cast<int>(s);
       if (best < 0) {
-        slots.push_back({cl::Buffer(device_.context(), CL_MEM_READ_WRITE, bytes), bytes, false});
-        device_bytes_ += bytes;
+        slots.push_back(new_slot(bytes));
         best = static_cast<int>(slots.size()) - 1;
       }
       slots[best].busy = true;
@@ -113,6 +129,7 @@ void Executor::plan(bool share_buffers) {
     for (size_t t = 0; t < count; ++t)
       if (last[t] == i && slot_of[t] >= 0) slots[slot_of[t]].busy = false;
   }
+  for (const Slot& s : slots) slots_.push_back(s.buffer);
   intrinsics_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(cl_float4) * graph_.n);
   // One scratch for the CAM-Conv axis tables, sized for the largest level; the queue is
   // in order, so the levels can share it.

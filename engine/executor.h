@@ -25,8 +25,11 @@ std::vector<int> physical_channels(const Graph& g, View v);
 class Executor {
  public:
   // share_buffers = false gives every tensor its own buffer, so that tests can inspect each
-  // intermediate result after a run.
-  Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers = true);
+  // intermediate result after a run. reuse: activation buffers of another executor that never
+  // runs at the same time as this one (the same engine); big enough ones are taken instead of
+  // allocating.
+  Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers = true,
+           const std::vector<cl::Buffer>& reuse = {});
   // Enqueues the network for rgb (n images of valid_w x valid_h, interleaved, already on the
   // device) and per-sample network intrinsics. Does not wait.
   void enqueue(const cl::Buffer& rgb, int valid_w, int valid_h, const std::vector<Intrinsics>& k);
@@ -37,12 +40,13 @@ class Executor {
   void enqueue_node(size_t i);
   const Graph& graph() const { return graph_; }
   DeviceTensor tensor(int id) const { return whole(id); }
-  size_t device_bytes() const { return device_bytes_; }
+  size_t device_bytes() const { return device_bytes_; }  // allocated by this executor
+  const std::vector<cl::Buffer>& activation_buffers() const { return slots_; }
 
  private:
   DeviceTensor whole(int id) const;
   DeviceTensor view(View v) const;
-  void plan(bool share_buffers);
+  void plan(bool share_buffers, const std::vector<cl::Buffer>& reuse);
 
   Device& device_;
   Graph graph_;
@@ -51,6 +55,7 @@ class Executor {
   std::vector<std::vector<int>> segment_offset_;  // physical offset of each segment
   std::vector<int> total_;                        // physical blocks (blocked) or channels
   std::vector<cl::Buffer> buffer_of_;             // per tensor (shared cl_mem objects)
+  std::vector<cl::Buffer> slots_;                 // the distinct activation buffers
   // Tensors whose halo is cleared just before node i runs: their first producer. Earlier
   // would be wrong, since the buffer may still hold a previous tensor's data.
   std::vector<std::vector<int>> clear_before_;

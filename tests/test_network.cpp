@@ -214,6 +214,38 @@ TEST(Engine, MixedSizesInOneBatchMatchSinglePredictions) {
   }
 }
 
+// Plans of one input size share activation buffers (a smaller batch runs in the buffers of
+// the largest): batches of 4, 1, 2 and 4 again in turn must each give what a fresh engine gives
+// for every image alone.
+TEST(Engine, BatchSizesSharingBuffersKeepTheirResults) {
+  EngineOptions opt;
+  opt.resolution.longest_side = 64;
+  const Model model = Model::random(load_arch("small"), 4);
+  const auto engine = Engine::create(model, opt);
+  const auto fresh = Engine::create(model, opt);
+  std::vector<cv::Mat> images;
+  std::vector<Intrinsics> k;
+  for (int i = 0; i < 4; ++i) {
+    cv::Mat im(48, 64, CV_8UC3);
+    cv::randu(im, 0, 255);
+    images.push_back(im);
+    k.push_back({60.0 + 10 * i, 60.0 + 10 * i, 32, 24});
+  }
+  for (int n : {4, 1, 2, 4, 3}) {
+    const std::vector<cv::Mat> some(images.begin(), images.begin() + n);
+    const std::vector<Intrinsics> ks(k.begin(), k.begin() + n);
+    const auto batch = engine->predict_batch(some, ks);
+    for (int i = 0; i < n; ++i) {
+      const Prediction one = fresh->predict(images[i], k[i]);
+      expect_close(
+          std::vector<float>(batch[i].inverse_depth.begin<float>(),
+                             batch[i].inverse_depth.end<float>()),
+          std::vector<float>(one.inverse_depth.begin<float>(), one.inverse_depth.end<float>()),
+          1e-6f, 1e-5f, "batch " + std::to_string(n) + " image " + std::to_string(i));
+    }
+  }
+}
+
 TEST(Engine, ConcurrentCallersGetTheirOwnResults) {
   const auto engine = Engine::create(Model::random(load_arch("small"), 2));
   std::vector<cv::Mat> images;
