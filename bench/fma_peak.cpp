@@ -79,7 +79,7 @@ double measure_fma_peak(int threads) {
   const Isa isa = best_isa();
   const long iterations = kIterations / isa.lanes * 16;
   double best = 0;
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  for (int attempt = 0; attempt < 10; ++attempt) {
     std::atomic<int> ready{0};
     std::atomic<bool> go{false};
     std::vector<double> sink(threads);

@@ -3,7 +3,7 @@
 namespace camdepth::bench {
 
 // GFLOP/s (one FMA = 2 FLOP) of `threads` threads each running independent chains of the
-// widest vector FMA the CPU has (AVX-512, else AVX2, else scalar); the best of a few tries.
+// widest vector FMA the CPU has (AVX-512, else AVX2, else scalar); the best of ten tries.
 double measure_fma_peak(int threads);
 // Which instruction set measure_fma_peak used.
 const char* fma_peak_isa();

@@ -102,6 +102,9 @@ int run(const Options& opt) {
   reset_peak_resident();
   if (opt.compare) time_torch(runs, opt.repeats);
   const double torch_rss = peak_resident_mib();
+  // Once more at the end: a busy moment of a shared host must not lower the yardstick.
+  peak.all = std::max(peak.all, measure_fma_peak(peak.threads));
+  peak.one = std::max(peak.one, measure_fma_peak(1));
 
   std::ostringstream md;
   md << machine_section(*d, open_s, peak) << "\n### Whole network (median of " << opt.repeats
