@@ -55,7 +55,7 @@ struct Sums {
 }  // namespace
 
 std::string per_layer_table(Device& d, int repeats, const Config& c, const Peak& peak) {
-  NetworkRun r = time_engine(d, c, 1);
+  NetworkRun r = describe(c);
   const PackedWeights weights = pack_weights(d, r.graph, r.model->folded());
   Executor ex(d, r.graph, weights);
   const cl::Buffer rgb(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, r.rgb.size(),

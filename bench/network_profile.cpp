@@ -65,18 +65,6 @@ std::unique_ptr<EngineSetup> prepare(Device& d, const NetworkRun& r) {
   return s;
 }
 
-NetworkRun describe(const Config& c) {
-  NetworkRun r;
-  r.config = c;
-  r.model = model_for(c.arch);
-  r.graph = build_graph(r.model->arch, c.n, c.h, c.w);
-  r.k.assign(c.n, Intrinsics{c.w * 0.8, c.w * 0.8, c.w / 2.0, c.h / 2.0});
-  r.rgb.resize(size_t(c.n) * c.w * c.h * 3);
-  std::mt19937 rng(1);
-  for (auto& b : r.rgb) b = uint8_t(rng());
-  return r;
-}
-
 double max_difference(const std::vector<float>& got, const std::vector<float>& want) {
   if (got.size() != want.size()) return INFINITY;
   double diff = 0, scale = 0;
@@ -90,6 +78,18 @@ double max_difference(const std::vector<float>& got, const std::vector<float>& w
 std::string name_of(const NetworkRun& r) { return r.model->arch.name; }
 
 }  // namespace
+
+NetworkRun describe(const Config& c) {
+  NetworkRun r;
+  r.config = c;
+  r.model = model_for(c.arch);
+  r.graph = build_graph(r.model->arch, c.n, c.h, c.w);
+  r.k.assign(c.n, Intrinsics{c.w * 0.8, c.w * 0.8, c.w / 2.0, c.h / 2.0});
+  r.rgb.resize(size_t(c.n) * c.w * c.h * 3);
+  std::mt19937 rng(1);
+  for (auto& b : r.rgb) b = uint8_t(rng());
+  return r;
+}
 
 NetworkRun time_engine(Device& d, const Config& c, int repeats) {
   NetworkRun r = describe(c);

@@ -43,6 +43,8 @@ struct NetworkRun {
   std::string tuned_layout;
 };
 
+// The graph, weights, intrinsics and input of a configuration, not yet timed.
+NetworkRun describe(const Config& c);
 NetworkRun time_engine(Device& d, const Config& c, int repeats);
 TorchTiming time_runner(TorchRunner& runner, const NetworkRun& r, int repeats);
 

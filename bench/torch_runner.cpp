@@ -1,8 +1,8 @@
 #include "bench/torch_runner.h"
 
+#include <stdexcept>
 #include <tuple>
 
-#include "engine/error.h"
 #include "engine/reference_ops.h"
 #include "train/torch_net.h"
 
