@@ -64,6 +64,9 @@ for c in s1U s2U s3U s5f64; do render "test-$c" "$c" 900 $test_scenes $test_view
 # f_n = 100 as in the paper (rendered pixels all have one size).
 declare -A net_data=([i-s1U]=s1U [i-s2U]=s2U [i-s3U]=s3U [i-s5f64]=s5f64 [ii]=s1s2U [iii]=s1s2U)
 nets=(i-s1U i-s2U i-s3U i-s5f64 ii iii)
+# The mixed-camera pair trains first: (ii) against (iii) is the comparison the paper is about,
+# so an experiment cut short still has it.
+train_order=(ii iii i-s5f64 i-s1U i-s2U i-s3U)
 train_net() {
   local net=$1 data=${net_data[$1]} flags=()
   [[ -f $out/runs/$net/model.safetensors ]] && return
@@ -76,7 +79,7 @@ train_net() {
     >"$out/runs/$net.log" 2>&1 || { log "training $net failed, see $out/runs/$net.log"; return 1; }
 }
 pids=()
-for net in "${nets[@]}"; do
+for net in "${train_order[@]}"; do
   train_net "$net" &
   pids+=($!)
   while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do wait -n || true; done
