@@ -60,6 +60,7 @@ add_library(camdepth_engine STATIC
   engine/ops/heads.cpp
   engine/ops/pool.cpp
   engine/ops/resize.cpp
+  engine/ops/winograd.cpp
   ${CAMDEPTH_KERNEL_CPP})
 target_include_directories(camdepth_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(camdepth_engine PUBLIC OpenCL::OpenCL opencv_core opencv_imgproc

@@ -25,6 +25,8 @@ DeviceTensor make(int n, int c, int h, int w, int halo) {
 void BM_Conv(benchmark::State& state) {
   const int cin = int(state.range(0)), cout = int(state.range(1)), k = int(state.range(2));
   const int w = int(state.range(3)), h = int(state.range(4));
+  const ConvAlgorithm algorithm =
+      state.range(5) ? ConvAlgorithm::kWinograd : ConvAlgorithm::kDirect;
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(-0.1f, 0.1f);
   ConvWeights cw;
@@ -33,26 +35,40 @@ void BM_Conv(benchmark::State& state) {
   cw.bias.assign(cout, 0.f);
   std::vector<int> map;
   for (int i = 0; i < (cin + 15) / 16 * 16; ++i) map.push_back(i < cin ? i : -1);
-  const PackedConv p = pack_conv(device(), cw, cin, cout, k, 1, false, map);
+  const PackedConv p = pack_conv(device(), cw, cin, cout, k, 1, false, map, -1, algorithm);
   const DeviceTensor in = make(1, cin, h, w, k / 2), out = make(1, cout, h, w, 1);
-  enqueue_conv(device(), p, in, out, nullptr, Activation::kRelu, 0);  // compile for this shape
+  const ConvScratch scratch = make_conv_scratch(device(), conv_scratch_size(device(), p, out));
+  auto run = [&] { enqueue_conv(device(), p, in, out, nullptr, Activation::kRelu, 0, &scratch); };
+  run();  // compile for this shape
   device().queue().finish();
   for (auto _ : state) {
-    for (int i = 0; i < 10; ++i) enqueue_conv(device(), p, in, out, nullptr, Activation::kRelu, 0);
+    for (int i = 0; i < 10; ++i) run();
     device().queue().finish();
   }
+  // Winograd's GFLOP/s are "effective": the direct convolution's operations per second.
   const double flops = 2.0 * cin * cout * k * k * w * h * 10;
   state.counters["GFLOP/s"] =
       benchmark::Counter(flops * state.iterations() / 1e9, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Conv)
-    ->ArgNames({"cin", "cout", "k", "w", "h"})
-    ->Args({32, 32, 3, 160, 120})
-    ->Args({48, 48, 3, 160, 120})
-    ->Args({64, 64, 3, 80, 60})
-    ->Args({128, 128, 3, 40, 30})
-    ->Args({256, 256, 3, 40, 30})
-    ->Args({64, 256, 1, 80, 60})
+    ->ArgNames({"cin", "cout", "k", "w", "h", "winograd"})
+    ->Args({32, 32, 3, 160, 120, 0})
+    ->Args({32, 32, 3, 160, 120, 1})
+    ->Args({48, 48, 3, 160, 120, 0})
+    ->Args({48, 48, 3, 160, 120, 1})
+    ->Args({64, 64, 3, 160, 120, 0})
+    ->Args({64, 64, 3, 160, 120, 1})
+    ->Args({64, 64, 3, 80, 60, 0})
+    ->Args({64, 64, 3, 80, 60, 1})
+    ->Args({96, 96, 3, 40, 30, 0})
+    ->Args({96, 96, 3, 40, 30, 1})
+    ->Args({128, 128, 3, 40, 30, 0})
+    ->Args({128, 128, 3, 40, 30, 1})
+    ->Args({128, 128, 3, 20, 15, 0})
+    ->Args({128, 128, 3, 20, 15, 1})
+    ->Args({256, 256, 3, 40, 30, 0})
+    ->Args({256, 256, 3, 40, 30, 1})
+    ->Args({64, 256, 1, 80, 60, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

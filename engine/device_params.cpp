@@ -2,6 +2,9 @@
 
 #include <CL/cl.h>
 
+#include <cstdlib>
+#include <string>
+
 namespace camdepth {
 
 std::string DeviceParams::build_options() const {
@@ -21,6 +24,10 @@ DeviceParams device_params(unsigned long device_type, const std::string& vendor,
     p.row = "cpu";
     p.conv_pixels = 8;
     p.row_work_groups = true;
+    // Winograd's transforms cost more than its saved multiplies below 64 channels; bands of
+    // 8 MiB are as fast as whole maps and cap the scratch (bench: BM_Conv .../winograd:1).
+    p.winograd_min_channels = 64;
+    p.winograd_band_kib = 8192;
   } else if (device_type & CL_DEVICE_TYPE_GPU) {
     // GPUs have far more work-items than rows; fewer pixels per item keeps registers free
     // for occupancy and lets the driver pick work-group shapes.
@@ -30,6 +37,11 @@ DeviceParams device_params(unsigned long device_type, const std::string& vendor,
   } else {
     p.row = "default";
   }
+  // For measuring the crossover on a new device (bench/, docs/PERFORMANCE.md).
+  if (const char* env = std::getenv("CAMDEPTH_WINOGRAD_MIN_CHANNELS"); env && *env)
+    p.winograd_min_channels = std::atoi(env);
+  if (const char* env = std::getenv("CAMDEPTH_WINOGRAD_BAND_KIB"); env && *env)
+    p.winograd_band_kib = std::atoi(env);
   return p;
 }
 

@@ -129,6 +129,22 @@ void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
     for (size_t t = 0; t < count; ++t)
       if (last[t] == i && slot_of[t] >= 0) slots[slot_of[t]].busy = false;
   }
+  // One scratch pair for every Winograd convolution, sized for the largest: the queue is in
+  // order, so they never overlap.
+  ConvScratchSize scratch_need;
+  for (const Node& nd : graph_.nodes) {
+    if (nd.kind != OpKind::kConv) continue;
+    const ConvScratchSize s = conv_scratch_size(device_, weights_.at(nd.name), view(nd.output));
+    scratch_need.input_floats = std::max(scratch_need.input_floats, s.input_floats);
+    scratch_need.product_floats = std::max(scratch_need.product_floats, s.product_floats);
+  }
+  if (scratch_need.input_floats > 0) {
+    slots.push_back(new_slot(scratch_need.input_floats * sizeof(float)));
+    slots.push_back(new_slot(scratch_need.product_floats * sizeof(float)));
+    conv_scratch_.input = slots[slots.size() - 2].buffer;
+    conv_scratch_.products = slots.back().buffer;
+    conv_scratch_.size = scratch_need;
+  }
   for (const Slot& s : slots) slots_.push_back(s.buffer);
   intrinsics_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(cl_float4) * graph_.n);
   // One scratch for the CAM-Conv axis tables, sized for the largest level; the queue is
@@ -212,7 +228,8 @@ void Executor::enqueue_node(size_t i) {
       DeviceTensor res;
       if (nd.residual.tensor >= 0) res = view(nd.residual);
       enqueue_conv(device_, weights_.at(nd.name), view(nd.input), out,
-                   nd.residual.tensor >= 0 ? &res : nullptr, nd.activation, nd.slope);
+                   nd.residual.tensor >= 0 ? &res : nullptr, nd.activation, nd.slope,
+                   &conv_scratch_);
       break;
     }
     case OpKind::kDeconv:

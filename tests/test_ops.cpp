@@ -2,6 +2,7 @@
 // are not multiples of any work-group or tile size. Fixed seeds; parameters in every message.
 #include <sstream>
 
+#include "engine/error.h"
 #include "tests/testutil.h"
 
 namespace camdepth::test {
@@ -49,7 +50,36 @@ std::vector<ConvCase> conv_cases(bool plain) {
   return out;
 }
 
-void run_conv_case(const ConvCase& c, bool plain) {
+// Winograd's cases: 3x3, stride 1, padding 1; odd and even sizes down to one pixel, widths
+// that are not whole work-items of tiles, 1 to 3 output blocks per item, padded channels.
+std::vector<ConvCase> winograd_cases() {
+  std::mt19937 rng(99);
+  const int cins[] = {16, 21, 37, 64, 70, 96};
+  const int couts[] = {16, 32, 40, 48, 70, 96};
+  std::vector<ConvCase> out;
+  for (int i = 0; i < 12; ++i) {
+    ConvCase c;
+    c.n = 1 + int(rng() % 2);
+    c.cin = cins[rng() % 6];
+    c.cout = couts[rng() % 6];
+    c.h = 1 + int(rng() % 23);
+    c.w = 1 + int(rng() % 37);
+    c.k = 3;
+    c.stride = 1;
+    c.act = static_cast<Activation>(rng() % 4);
+    c.residual = rng() % 2;
+    out.push_back(c);
+  }
+  out.push_back({1, 64, 64, 1, 1, 3, 1, Activation::kNone, true});
+  out.push_back({2, 128, 48, 31, 2, 3, 1, Activation::kRelu, false});
+  // Big enough to run in several bands of tile rows on the CPU row's 8 MiB band budget,
+  // the last one partial.
+  out.push_back({2, 96, 96, 121, 77, 3, 1, Activation::kElu, true});
+  return out;
+}
+
+void run_conv_case(const ConvCase& c, bool plain,
+                   ConvAlgorithm algorithm = ConvAlgorithm::kDirect) {
   std::mt19937 rng(1234 + c.cin * 31 + c.cout * 7 + c.h + c.w);
   const ref::Tensor in = random_tensor(rng, c.n, c.cin, c.h, c.w);
   const int pad = c.pad < 0 ? c.k / 2 : c.pad;
@@ -71,13 +101,26 @@ void run_conv_case(const ConvCase& c, bool plain) {
   const DeviceTensor dout =
       alloc(c.n, c.cout, oh, ow, Layout::kBlocked16, 1, 1, (c.cout + 15) / 16 + 2);
   const PackedConv p = pack_conv(device(), w, c.cin, c.cout, c.k, c.stride, plain,
-                                 identity_channels(c.cin, in_layout), pad);
-  enqueue_conv(device(), p, din, dout, c.residual ? &dres : nullptr, c.act, 0.1f);
+                                 identity_channels(c.cin, in_layout), pad, algorithm);
+  EXPECT_EQ(p.winograd, algorithm == ConvAlgorithm::kWinograd) << c.str();
+  const ConvScratch scratch = make_conv_scratch(device(), conv_scratch_size(device(), p, dout));
+  enqueue_conv(device(), p, din, dout, c.residual ? &dres : nullptr, c.act, 0.1f, &scratch);
   expect_close(download(dout, c.cout).data, want.data, 1e-3f, 1e-4f, c.str());
 }
 
 TEST(Conv2d, BlockedMatchesReference) {
   for (const ConvCase& c : conv_cases(false)) run_conv_case(c, false);
+}
+
+TEST(Conv2d, WinogradMatchesReference) {
+  for (const ConvCase& c : winograd_cases()) run_conv_case(c, false, ConvAlgorithm::kWinograd);
+}
+
+TEST(Conv2d, WinogradRefusesOtherShapes) {
+  ConvWeights w{std::vector<float>(16 * 16 * 25, 0.f), std::vector<float>(16, 0.f)};
+  EXPECT_THROW(pack_conv(device(), w, 16, 16, 5, 1, false,
+                         identity_channels(16, Layout::kBlocked16), -1, ConvAlgorithm::kWinograd),
+               Error);
 }
 
 TEST(Conv2d, PlainInputMatchesReference) {

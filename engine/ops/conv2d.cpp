@@ -34,24 +34,24 @@ std::vector<float> download(Device& d, const DeviceTensor& t, int channels) {
   return out;
 }
 
-namespace {
-
-cl::Buffer upload(Device& d, const std::vector<float>& v) {
+cl::Buffer upload_constant(Device& d, const std::vector<float>& v) {
   return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * 4,
                     const_cast<float*>(v.data()));
-}
-
-void choose_tiling(PackedConv& c) {
-  const int blocks = (c.cout + 15) / 16;
-  // Plain-input (stem) convolutions have 16 and 32 channel variants only.
-  c.out_per_item = blocks % 2 == 0 ? 2 : blocks % 3 == 0 && !c.plain_input ? 3 : 1;
-  c.groups = blocks / c.out_per_item;
 }
 
 std::vector<float> padded_bias(const ConvWeights& w, int cout) {
   std::vector<float> b(size_t((cout + 15) / 16) * 16, 0.f);
   for (int i = 0; i < cout; ++i) b[i] = w.bias[i];
   return b;
+}
+
+namespace {
+
+void choose_tiling(PackedConv& c) {
+  const int blocks = (c.cout + 15) / 16;
+  // Plain-input (stem) convolutions have 16 and 32 channel variants only.
+  c.out_per_item = blocks % 2 == 0 ? 2 : blocks % 3 == 0 && !c.plain_input ? 3 : 1;
+  c.groups = blocks / c.out_per_item;
 }
 
 PackedConv pack_few_outputs(Device& d, PackedConv c, const ConvWeights& w,
@@ -68,15 +68,26 @@ PackedConv pack_few_outputs(Device& d, PackedConv c, const ConvWeights& w,
         packed[((size_t(p / 16) * kk + t) * c.cout + co) * 16 + p % 16] =
             w.weight[(size_t(co) * c.cin + ci) * kk + t];
   }
-  c.weights = upload(d, packed);
-  c.bias = upload(d, padded_bias(w, c.cout));
+  c.weights = upload_constant(d, packed);
+  c.bias = upload_constant(d, padded_bias(w, c.cout));
   return c;
+}
+
+bool winograd_applies(const PackedConv& c) {
+  return !c.plain_input && c.kernel == 3 && c.stride == 1 && c.pad == 1 && c.cout != 2 &&
+         c.cout != 5;
+}
+
+bool winograd_pays(const Device& d, int physical_cin) {
+  const int min = d.params().winograd_min_channels;
+  return min > 0 && physical_cin >= min;
 }
 
 }  // namespace
 
 PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int kernel, int stride,
-                     bool plain_input, const std::vector<int>& input_channels, int pad) {
+                     bool plain_input, const std::vector<int>& input_channels, int pad,
+                     ConvAlgorithm algorithm) {
   PackedConv c;
   c.plain_input = plain_input;
   c.cin = cin;
@@ -87,6 +98,11 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
   choose_tiling(c);
   const int kk = kernel * kernel, cob = c.out_per_item;
   const int phys = static_cast<int>(input_channels.size());
+  if (algorithm == ConvAlgorithm::kWinograd && !winograd_applies(c))
+    fail(ErrorKind::kInvalidArgument, "Winograd needs a 3x3 stride-1 convolution with padding 1");
+  if (winograd_applies(c) && (algorithm == ConvAlgorithm::kWinograd ||
+                              (algorithm == ConvAlgorithm::kAuto && winograd_pays(d, phys))))
+    return pack_winograd(d, c, w, input_channels);
   if (!plain_input && (cout == 2 || cout == 5)) return pack_few_outputs(d, c, w, input_channels);
   std::vector<float> packed(size_t(c.groups) * phys * kk * cob * 16, 0.f);
   // Blocked: [group][cin/16][tap][16 ci][cob*16 co]; plain: [group][cin][tap][cob*16 co].
@@ -105,14 +121,20 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
           packed[dst] = w.weight[(size_t(co) * cin + ci) * kk + t];
         }
     }
-  c.weights = upload(d, packed);
-  c.bias = upload(d, padded_bias(w, cout));
+  c.weights = upload_constant(d, packed);
+  c.bias = upload_constant(d, padded_bias(w, cout));
   return c;
 }
 
 void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
-                  const DeviceTensor* residual, Activation act, float slope) {
+                  const DeviceTensor* residual, Activation act, float slope,
+                  const ConvScratch* scratch) {
   if (in.halo < c.pad) fail(ErrorKind::kDevice, "conv input halo smaller than its padding");
+  if (c.winograd) {
+    if (!scratch) fail(ErrorKind::kDevice, "a Winograd convolution needs scratch buffers");
+    enqueue_winograd(d, c, in, out, residual, act, slope, *scratch);
+    return;
+  }
   const char* family = c.plain_input   ? "conv2d_plain_co"
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
                        : c.stride == 2 ? "conv2d_blocked_s2_co"

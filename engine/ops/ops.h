@@ -36,18 +36,53 @@ struct PackedConv {
   // 2 or 5 outputs (the prediction heads): the few-outputs kernel, weights packed
   // [cin/16][tap][cout][16 ci]; 0: the tiled kernels.
   int few_outputs = 0;
+  // Winograd F(2x2, 3x3) (kernels/winograd.cl): weights packed per transformed position;
+  // needs a ConvScratch. cin_blocks: the input view's span it was packed for.
+  bool winograd = false;
+  int cin_blocks = 0;
 };
+
+enum class ConvAlgorithm {
+  kAuto,      // Winograd for 3x3 stride-1 "same" convolutions wide enough (DeviceParams)
+  kDirect,    // the direct kernels only
+  kWinograd,  // Winograd, or an error if the convolution does not allow it
+};
+
+// Device memory a Winograd convolution needs for its transformed tensors, in floats.
+struct ConvScratchSize {
+  size_t input_floats = 0, product_floats = 0;
+};
+struct ConvScratch {
+  cl::Buffer input, products;
+  ConvScratchSize size;
+};
+// Zero for direct convolutions. out: the convolution's output view.
+ConvScratchSize conv_scratch_size(const Device& d, const PackedConv& c, const DeviceTensor& out);
+ConvScratch make_conv_scratch(Device& d, ConvScratchSize size);
 
 // input_channels[i]: the logical input channel stored at physical channel i of the input view
 // (blocked: span * 16 entries), or -1 for a zero-padding lane.
 // pad < 0: kernel / 2 ("same" padding for odd kernels).
 PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int kernel, int stride,
-                     bool plain_input, const std::vector<int>& input_channels, int pad = -1);
+                     bool plain_input, const std::vector<int>& input_channels, int pad = -1,
+                     ConvAlgorithm algorithm = ConvAlgorithm::kAuto);
 PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
                        const std::vector<int>& input_channels);
 
+// scratch: needed by Winograd convolutions, at least conv_scratch_size() big.
 void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
-                  const DeviceTensor* residual, Activation act, float slope);
+                  const DeviceTensor* residual, Activation act, float slope,
+                  const ConvScratch* scratch = nullptr);
+// Shared by the families' packing: a read-only device copy, and the bias padded with zeros to
+// whole channel blocks.
+cl::Buffer upload_constant(Device& d, const std::vector<float>& v);
+std::vector<float> padded_bias(const ConvWeights& w, int cout);
+// Winograd's halves of the above (engine/ops/winograd.cpp).
+PackedConv pack_winograd(Device& d, PackedConv c, const ConvWeights& w,
+                         const std::vector<int>& input_channels);
+void enqueue_winograd(Device& d, const PackedConv& c, const DeviceTensor& in,
+                      const DeviceTensor& out, const DeviceTensor* residual, Activation act,
+                      float slope, const ConvScratch& scratch);
 void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
                     Activation act, float slope);
 void enqueue_maxpool(Device& d, const DeviceTensor& in, const DeviceTensor& out);
