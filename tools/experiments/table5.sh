@@ -3,27 +3,36 @@
 # sets, trains every network with the same budget, evaluates each on every test camera,
 # measures camera consistency, and writes OUT_DIR/table5.md and OUT_DIR/consistency.md.
 #
-# usage: tools/experiments/table5.sh OUT_DIR [--tiny] [--jobs N] [--budget N]
+# usage: tools/experiments/table5.sh OUT_DIR [--tiny] [--jobs N] [--budget N] [--nets LIST]
 #   --tiny     the CI configuration: a handful of images and steps, to show the pipeline runs
 #   --jobs N   trainings run N at a time, one thread each (default 1)
 #   --budget N N times the training steps and rendered training scenes (default 1)
+#   --nets LIST  only these networks, comma-separated, from i-s1U,i-s2U,i-s3U,i-s5f64,ii,iii
+#              (default all); (ii) and (iii) are always included, the table and the paired
+#              differences cover the ones trained
 # Steps whose results exist are skipped, and an interrupted training resumes from its last
 # checkpoint, so running the same command again continues an interrupted experiment.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
-out=${1:?usage: table5.sh OUT_DIR [--tiny] [--jobs N] [--budget N]}
+out=${1:?usage: table5.sh OUT_DIR [--tiny] [--jobs N] [--budget N] [--nets LIST]}
 shift
 tiny=0
 jobs=1
 budget=1
+only=""
 while [[ $# -gt 0 ]]; do
   case $1 in
     --tiny) tiny=1 ;;
     --jobs) jobs=${2:?--jobs takes N}; shift ;;
     --budget) budget=${2:?--budget takes N}; shift ;;
+    --nets) only=${2:?--nets takes a list}; shift ;;
     *) echo "table5.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
+done
+for n in ${only//,/ }; do
+  [[ ,i-s1U,i-s2U,i-s3U,i-s5f64,ii,iii, == *",$n,"* ]] ||
+    { echo "table5.sh: unknown network $n" >&2; exit 2; }
 done
 bin=${CAMDEPTH_BIN:-$root/build}
 arch=$root/models/arch/small.json
@@ -63,10 +72,20 @@ for c in s1U s2U s3U s5f64; do render "test-$c" "$c" 900 $test_scenes $test_view
 # cameras, (iii) CAM-Convs on the mixed cameras. All use focal-length normalization with
 # f_n = 100 as in the paper (rendered pixels all have one size).
 declare -A net_data=([i-s1U]=s1U [i-s2U]=s2U [i-s3U]=s3U [i-s5f64]=s5f64 [ii]=s1s2U [iii]=s1s2U)
-nets=(i-s1U i-s2U i-s3U i-s5f64 ii iii)
+all_nets=(i-s1U i-s2U i-s3U i-s5f64 ii iii)
 # The mixed-camera pair trains first: (ii) against (iii) is the comparison the paper is about,
 # so an experiment cut short still has it.
 train_order=(ii iii i-s5f64 i-s1U i-s2U i-s3U)
+if [[ -n $only ]]; then
+  keep() { [[ $1 == ii || $1 == iii || ",$only," == *",$1,"* ]]; }
+  selected=()
+  for n in "${all_nets[@]}"; do keep "$n" && selected+=("$n"); done
+  all_nets=("${selected[@]}")
+  selected=()
+  for n in "${train_order[@]}"; do keep "$n" && selected+=("$n"); done
+  train_order=("${selected[@]}")
+fi
+nets=("${all_nets[@]}")
 train_net() {
   local net=$1 data=${net_data[$1]} flags=()
   [[ -f $out/runs/$net/model.safetensors ]] && return
@@ -147,8 +166,9 @@ paired() {  # A.json B.json: mean and standard error of A - B in abs.rel, image 
   echo "| test | (iii) − (ii) | (iii) − (i) same camera |"
   echo "|---|---:|---:|"
   for t in s1U s2U s3U s5f64; do
+    same=$out/eval/i-$t-$t.json
     echo "| $t | $(paired "$out/eval/iii-$t.json" "$out/eval/ii-$t.json") |" \
-      "$(paired "$out/eval/iii-$t.json" "$out/eval/i-$t-$t.json") |"
+      "$([[ -f $same ]] && paired "$out/eval/iii-$t.json" "$same" || echo "not trained") |"
   done
 } >"$out/table5.md"
 {
