@@ -57,24 +57,26 @@ TEST(Scheduler, BatchesEqualSizesAndABadJobFailsAlone) {
 }
 
 TEST(Scheduler, SameSizeJobsShareABatch) {
-  auto s = make(16, 4, 10000);
+  // The waits leave room for a cold kernel cache under the sanitizers (PoCL compiles each new
+  // work-group size at its first launch) and stay below the batch wait they must not sit out.
+  auto s = make(16, 4, 60000);
   std::vector<std::future<JobResult>> f;
   {
     const Scheduler::Arrival more(*s);  // as the HTTP handler of a request still arriving
     for (int i = 0; i < 3; ++i)
-      f.push_back(s->submit(image(96, 64, 50 * i), {80, 80, 48, 32}, in_seconds(60)));
-  }  // the batch closes here, not after 10 s
+      f.push_back(s->submit(image(96, 64, 50 * i), {80, 80, 48, 32}, in_seconds(120)));
+  }  // the batch closes here, not after 60 s
   for (auto& x : f) {
-    ASSERT_EQ(x.wait_for(std::chrono::seconds(8)), std::future_status::ready);
+    ASSERT_EQ(x.wait_for(std::chrono::seconds(40)), std::future_status::ready);
     EXPECT_EQ(x.get().batch_size, 3);
   }
 }
 
 TEST(Scheduler, ALoneRequestDoesNotWaitForABatch) {
-  auto s = make(16, 4, 60000);
-  auto f = s->submit(image(96, 64, 80), {80, 80, 48, 32}, in_seconds(120));
-  // Nothing else is arriving, so the worker must not sit out the 60 s batch wait.
-  ASSERT_EQ(f.wait_for(std::chrono::seconds(20)), std::future_status::ready);
+  auto s = make(16, 4, 120000);
+  auto f = s->submit(image(96, 64, 80), {80, 80, 48, 32}, in_seconds(240));
+  // Nothing else is arriving, so the worker must not sit out the 120 s batch wait.
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(60)), std::future_status::ready);
   EXPECT_EQ(f.get().batch_size, 1);
 }
 
