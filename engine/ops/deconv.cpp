@@ -35,12 +35,8 @@ PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
             packed[dst] = w.weight[((size_t(ci) * cout + co) * 4 + ky) * 4 + kx];
           }
     }
-  std::vector<float> bias(size_t(blocks) * 16, 0.f);
-  for (int i = 0; i < cout; ++i) bias[i] = w.bias[i];
-  c.weights = cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, packed.size() * 4,
-                         packed.data());
-  c.bias = cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bias.size() * 4,
-                      bias.data());
+  c.weights = upload_constant(d, packed);
+  c.bias = upload_constant(d, padded_bias(w, cout));
   return c;
 }
 
