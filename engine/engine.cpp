@@ -153,42 +153,32 @@ void Engine::run_group(const std::vector<const cv::Mat*>& images,
     const Graph& graph = ex.graph();
     const DeviceTensor depth = ex.tensor(graph.depth_output);
     const DeviceTensor normals = ex.tensor(graph.normals_output);
+    // Each map is sampled straight into its Prediction (CL_MEM_USE_HOST_PTR): no device copy on
+    // a CPU device, the driver's own on a GPU. A request's maps then exist once in memory.
     std::vector<cl::Buffer> results;
-    for (int i = 0; i < n; ++i) {
+    auto sample = [&](const DeviceTensor& src, int i, int c0, bool normals, cv::Mat& host) {
       const Geometry& g = geoms[i];
-      const int w = g.image_width, h = g.image_height;
-      out[i]->geometry = g;
-      out[i]->inverse_depth.create(h, w, CV_32F);
-      out[i]->confidence.create(h, w, CV_32F);
-      out[i]->normals.create(h, w, CV_32FC3);
-      auto sample = [&](const DeviceTensor& src, int c0, int channels, bool normalize) {
-        const SampleScale s = output_sample_scale(g, src.w, src.h);
-        cl::Buffer dst(ctx, CL_MEM_WRITE_ONLY, size_t(channels) * w * h * sizeof(float));
-        enqueue_sample_output(*device_, src, i, c0, channels, float(s.x), float(s.y), normalize,
-                              dst, w, h);
-        results.push_back(dst);
-      };
-      sample(depth, 0, 2, false);
-      sample(normals, 2, 3, true);
-    }
-    std::vector<std::vector<float>> host(results.size());
-    for (size_t r = 0; r < results.size(); ++r) {
-      host[r].resize(results[r].getInfo<CL_MEM_SIZE>() / sizeof(float));
-      q.enqueueReadBuffer(results[r], CL_FALSE, 0, host[r].size() * sizeof(float), host[r].data());
-    }
-    q.finish();  // the single wait of the whole run
+      const SampleScale s = output_sample_scale(g, src.w, src.h);
+      const size_t bytes = host.total() * host.elemSize();
+      results.emplace_back(ctx, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR, bytes, host.data);
+      enqueue_sample_output(*device_, src, i, c0, normals ? 3 : 2, float(s.x), float(s.y), normals,
+                            normals, results.back(), g.image_width, g.image_height);
+      // Mapping is what makes the results visible at the host pointer on every device.
+      void* mapped = q.enqueueMapBuffer(results.back(), CL_FALSE, CL_MAP_READ, 0, bytes);
+      q.enqueueUnmapMemObject(results.back(), mapped);
+    };
     for (int i = 0; i < n; ++i) {
       const int w = geoms[i].image_width, h = geoms[i].image_height;
-      const std::vector<float>& dc = host[2 * i];
-      const std::vector<float>& nr = host[2 * i + 1];
-      std::memcpy(out[i]->inverse_depth.ptr<float>(), dc.data(), size_t(w) * h * sizeof(float));
-      std::memcpy(out[i]->confidence.ptr<float>(), dc.data() + size_t(w) * h,
-                  size_t(w) * h * sizeof(float));
-      std::vector<cv::Mat> planes;
-      for (int c = 0; c < 3; ++c)
-        planes.emplace_back(h, w, CV_32F, const_cast<float*>(nr.data()) + size_t(c) * w * h);
-      cv::merge(planes, out[i]->normals);
+      out[i]->geometry = geoms[i];
+      // The kernel writes inverse depth and confidence as two planes of one block.
+      cv::Mat planes(2 * h, w, CV_32F);
+      out[i]->inverse_depth = planes.rowRange(0, h);
+      out[i]->confidence = planes.rowRange(h, 2 * h);
+      out[i]->normals.create(h, w, CV_32FC3);
+      sample(depth, i, 0, false, planes);
+      sample(normals, i, 2, true, out[i]->normals);
     }
+    q.finish();  // the single wait of the whole run
   } catch (const cl::Error& err) {
     fail(ErrorKind::kDevice, std::string("OpenCL error while predicting: ") + err.what() + " (" +
                                  std::to_string(err.err()) + ")");

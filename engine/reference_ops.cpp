@@ -194,7 +194,7 @@ void input_convert(const uint8_t* rgb, int valid_w, int valid_h, const Architect
 }
 
 void sample_output(ConstSlice pred, int n, int c0, int channels, float scale_x, float scale_y,
-                   bool normalize, int out_w, int out_h, float* dst) {
+                   bool normalize, bool interleaved, int out_w, int out_h, float* dst) {
   const Tensor& src = *pred.t;
   auto tap = [](float s, int size) {
     s = std::max(s, 0.f);
@@ -211,7 +211,9 @@ void sample_output(ConstSlice pred, int n, int c0, int channels, float scale_x, 
         const float len = std::max(std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]), 1e-12f);
         for (float& x : s) x /= len;
       }
-      for (int c = 0; c < channels; ++c) dst[(size_t(c) * out_h + v) * out_w + u] = s[c];
+      const size_t pixel = size_t(v) * out_w + u, plane = size_t(out_h) * out_w;
+      for (int c = 0; c < channels; ++c)
+        dst[interleaved ? pixel * channels + c : c * plane + pixel] = s[c];
     }
   }
 }

@@ -62,8 +62,9 @@ void input_convert(const uint8_t* rgb, int valid_w, int valid_h, const Architect
                    Slice out);
 // Samples channels [c0, c0 + channels) of sample n of a prediction onto an output grid of
 // out_w x out_h whose pixel u maps to prediction coordinate (u + 0.5) * scale - 0.5; with
-// normalize, each sampled 3-vector is rescaled to unit length. dst: planar [channels][h][w].
+// normalize, each sampled 3-vector is rescaled to unit length. dst: planar [channels][h][w],
+// or with interleaved [h][w][channels].
 void sample_output(ConstSlice pred, int n, int c0, int channels, float scale_x, float scale_y,
-                   bool normalize, int out_w, int out_h, float* dst);
+                   bool normalize, bool interleaved, int out_w, int out_h, float* dst);
 
 }  // namespace camdepth::ref

@@ -22,9 +22,11 @@ __kernel void input_convert(__global const uchar* rgb, int valid_w, int valid_h,
 // Bilinear sampling of `channels` planes of one sample of a plain prediction onto the output
 // grid: output pixel u maps to (u + 0.5) * scale - 0.5 (clamped), which crops the padding and
 // undoes the working-resolution resize in one step. normalize: rescale 3-vectors to unit length.
+// interleaved: dst is [out_h][out_w][channels] (an OpenCV multi-channel map), else planar.
 __kernel void sample_output(__global const float* src, int src_ct, int h, int w, int src_halo,
                             int c0, int n, int channels, float scale_x, float scale_y,
-                            int normalize, __global float* dst, int out_w, int out_h) {
+                            int normalize, int interleaved, __global float* dst, int out_w,
+                            int out_h) {
   const int u = get_global_id(0), v = get_global_id(1);
   if (u >= out_w) return;
   const float sx = fmax((u + 0.5f) * scale_x - 0.5f, 0.0f);
@@ -46,7 +48,9 @@ __kernel void sample_output(__global const float* src, int src_ct, int h, int w,
     s[1] /= len;
     s[2] /= len;
   }
-  for (int c = 0; c < channels; ++c) dst[((size_t)c * out_h + v) * out_w + u] = s[c];
+  const size_t pixel = (size_t)v * out_w + u, plane = (size_t)out_h * out_w;
+  for (int c = 0; c < channels; ++c)
+    dst[interleaved ? pixel * channels + c : c * plane + pixel] = s[c];
 }
 
 // Zeroes the halo ring of `planes` planes (n * blocks for blocked tensors, n * c for plain)

@@ -19,11 +19,14 @@ std::array<int8_t, 256> decoding_table() {
 
 }  // namespace
 
-std::string base64_encode(const std::string& bytes) {
+size_t base64_size(size_t bytes) { return (bytes + 2) / 3 * 4; }
+
+void append_base64(std::string& out, const std::string& bytes) {
   // Sized once and written by index: images and maps are megabytes.
-  std::string out((bytes.size() + 2) / 3 * 4, '=');
+  const size_t start = out.size();
+  out.resize(start + base64_size(bytes.size()), '=');
   const auto* in = reinterpret_cast<const uint8_t*>(bytes.data());
-  char* o = out.data();
+  char* o = out.data() + start;
   size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3, o += 4) {
     const uint32_t v = (uint32_t(in[i]) << 16) | (uint32_t(in[i + 1]) << 8) | in[i + 2];
@@ -39,6 +42,11 @@ std::string base64_encode(const std::string& bytes) {
     o[1] = kAlphabet[(v >> 12) & 63];
     if (two) o[2] = kAlphabet[(v >> 6) & 63];
   }
+}
+
+std::string base64_encode(const std::string& bytes) {
+  std::string out;
+  append_base64(out, bytes);
   return out;
 }
 
@@ -75,14 +83,27 @@ nlohmann::json intrinsics_json(const Intrinsics& k) {
   return {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}};
 }
 
-std::string object_with_data(const nlohmann::json& meta, const std::string& base64) {
+namespace {
+
+// meta's compact text without its closing brace, ready for the "data" member.
+std::string open_object(const nlohmann::json& meta) {
   std::string text = meta.dump();
-  text.pop_back();  // the closing brace
+  text.pop_back();
   if (text.size() > 1) text += ",";
-  text += "\"data\":\"";
-  text += base64;
-  text += "\"}";
-  return text;
+  return text + "\"data\":\"";
+}
+
+}  // namespace
+
+void append_object_with_data(std::string& out, const nlohmann::json& meta,
+                             const std::string& bytes) {
+  out += open_object(meta);
+  append_base64(out, bytes);
+  out += "\"}";
+}
+
+size_t object_with_data_size(const nlohmann::json& meta, size_t bytes) {
+  return open_object(meta).size() + base64_size(bytes) + 2;
 }
 
 std::vector<std::string> lift_data_members(std::string& text) {

@@ -11,6 +11,9 @@
 namespace camdepth::proto {
 
 std::string base64_encode(const std::string& bytes);
+size_t base64_size(size_t bytes);
+// Appends the base64 of bytes to out (which should have room reserved: maps are megabytes).
+void append_base64(std::string& out, const std::string& bytes);
 // Standard alphabet, padding optional, whitespace ignored; nullopt for anything else.
 std::optional<std::string> base64_decode(const std::string& text);
 
@@ -20,8 +23,11 @@ nlohmann::json intrinsics_json(const Intrinsics& k);
 // and escapes (or lexes) them byte by byte, which cost more than the inference. The daemon
 // writes those members itself and the client lifts them out before parsing the rest.
 //
-// meta (a JSON object) with "data": base64 appended, as compact JSON text.
-std::string object_with_data(const nlohmann::json& meta, const std::string& base64);
+// Appends meta (a JSON object) with "data": the base64 of bytes, as compact JSON text.
+void append_object_with_data(std::string& out, const nlohmann::json& meta,
+                             const std::string& bytes);
+// How many characters append_object_with_data adds, to reserve a response once.
+size_t object_with_data_size(const nlohmann::json& meta, size_t bytes);
 // Replaces the value of every "data" member of text (compact or spaced JSON) by "#k" and
 // returns the values, k = 0, 1, ...; a value with an escape in it is left in place.
 std::vector<std::string> lift_data_members(std::string& text);

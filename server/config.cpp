@@ -59,6 +59,7 @@ void set_key(Config& c, const std::string& key, const std::string& v) {
   if (key == "max_side") return void(c.max_side = int(integer(key, v, 1, 1 << 20)));
   if (key == "queue_depth") return void(c.queue_depth = int(integer(key, v, 1, 100000)));
   if (key == "max_batch") return void(c.max_batch = int(integer(key, v, 1, 64)));
+  if (key == "max_in_flight") return void(c.max_in_flight = int(integer(key, v, 1, 1024)));
   if (key == "batch_wait_ms") return void(c.batch_wait_ms = int(integer(key, v, 0, 10000)));
   if (key == "deadline_ms") return void(c.deadline_ms = int(integer(key, v, 1, 3600000)));
   if (key == "http_threads") return void(c.http_threads = int(integer(key, v, 1, 1024)));
@@ -114,6 +115,10 @@ void check_config(const Config& c) {
     throw std::runtime_error("max_batch (" + std::to_string(c.max_batch) +
                              ") is larger than queue_depth (" + std::to_string(c.queue_depth) +
                              ")");
+  if (c.max_in_flight < c.max_batch)
+    throw std::runtime_error("max_in_flight (" + std::to_string(c.max_in_flight) +
+                             ") is smaller than max_batch (" + std::to_string(c.max_batch) +
+                             "): no batch could fill");
 }
 
 }  // namespace camdepth::server

@@ -21,6 +21,7 @@ struct Config {
   int queue_depth = 64;     // queued requests before 503
   int max_batch = 4;        // requests of one network size run as one batch
   int batch_wait_ms = 5;    // how long a worker waits for a batch to fill
+  int max_in_flight = 4;    // requests decoding, queued, running or encoding at once
   int deadline_ms = 30000;  // per request; a request header may lower it
   int http_threads = 16;    // connections served at once
   int retry_after_s = 1;    // in 503 responses

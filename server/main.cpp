@@ -138,6 +138,7 @@ int serve(const Config& config) {
     SchedulerOptions so;
     so.queue_depth = config.queue_depth;
     so.max_batch = config.max_batch;
+    so.max_in_flight = config.max_in_flight;
     so.batch_wait = std::chrono::milliseconds(config.batch_wait_ms);
     scheduler = std::make_unique<Scheduler>(
         load_engines(config), so, [&service](int n, double s, const std::vector<double>& q) {

@@ -1,5 +1,7 @@
 #include "server/scheduler.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 
 namespace camdepth::server {
@@ -42,6 +44,24 @@ Scheduler::Arrival::~Arrival() {
   scheduler_.wake_.notify_all();  // a worker waiting for this one may stop waiting
 }
 
+Scheduler::Admission::Admission(Scheduler& s, Clock::time_point deadline) : scheduler_(s) {
+  std::unique_lock<std::mutex> lock(s.mutex_);
+  // While stopping, let it through: submit() then answers NotAccepting.
+  if (!s.admissible_.wait_until(
+          lock, deadline, [&s] { return s.in_flight_ < s.options_.max_in_flight || s.stopping_; }))
+    throw DeadlineExceeded("the deadline passed while " + std::to_string(s.options_.max_in_flight) +
+                           " other requests were in progress");
+  ++s.in_flight_;
+}
+
+Scheduler::Admission::~Admission() {
+  {
+    std::lock_guard<std::mutex> lock(scheduler_.mutex_);
+    --scheduler_.in_flight_;
+  }
+  scheduler_.admissible_.notify_one();
+}
+
 std::future<JobResult> Scheduler::submit(const cv::Mat& rgb, const Intrinsics& k,
                                          Clock::time_point deadline) {
   auto job = std::make_unique<Job>();
@@ -73,6 +93,7 @@ std::vector<std::unique_ptr<Scheduler::Job>> Scheduler::take_batch(
     if (queue_.empty()) {
       if (stopping_) return batch;
       wake_.wait_for(lock, std::chrono::milliseconds(250));
+      trim_when_idle(lock);
       continue;
     }
     batch.push_back(std::move(queue_.front()));
@@ -136,6 +157,18 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
   if (observer_) observer_(static_cast<int>(batch.size()), seconds, waits);
 }
 
+void Scheduler::trim_when_idle(std::unique_lock<std::mutex>& lock) {
+  // camdepthd keeps freed blocks in the heap so that a burst of requests reuses its pages
+  // (server/main.cpp); once the service has been idle a while, they go back to the system.
+  if (!trim_pending_ || in_flight_ > 0 || !queue_.empty() ||
+      Clock::now() - last_batch_end_ < options_.idle_trim_after)
+    return;
+  trim_pending_ = false;
+  lock.unlock();
+  malloc_trim(0);
+  lock.lock();
+}
+
 void Scheduler::work(size_t worker) {
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
@@ -144,7 +177,8 @@ void Scheduler::work(size_t worker) {
     lock.unlock();
     run_batch(worker, std::move(batch));
     lock.lock();
-    beats_[worker] = Clock::now();
+    beats_[worker] = last_batch_end_ = Clock::now();
+    trim_pending_ = true;
   }
 }
 
@@ -155,6 +189,7 @@ void Scheduler::shutdown() {
     stopping_ = true;
   }
   wake_.notify_all();
+  admissible_.notify_all();
   for (std::thread& t : workers_)
     if (t.joinable()) t.join();
   workers_.clear();

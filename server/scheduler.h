@@ -6,10 +6,13 @@
 // runs up to max_batch of them as one batch, waiting at most batch_wait for the batch to fill,
 // and only while other requests are on their way (see Arrival): a lone request waits for
 // nothing.
-// A job whose deadline passes in the queue is failed without running. shutdown() stops
+// A job whose deadline passes in the queue is failed without running. At most max_in_flight
+// requests hold their decoded image, maps and encoded outputs at once (see Admission), so the
+// daemon's memory does not grow with the number of connections. shutdown() stops
 // accepting, lets the workers finish every queued job, and joins them.
 //
-// Thread-safety: submit(), depth(), ready() and the heartbeat may be called from any thread.
+// Thread-safety: submit(), depth(), ready(), the heartbeat, Arrival and Admission may be used
+// from any thread.
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -48,6 +51,10 @@ struct SchedulerOptions {
   int queue_depth = 64;
   int max_batch = 4;
   std::chrono::milliseconds batch_wait{5};
+  int max_in_flight = 4;
+  // After this long without a batch and with no request in progress, freed heap memory is
+  // handed back to the system (malloc_trim).
+  std::chrono::milliseconds idle_trim_after{2000};
 };
 
 // Called by a worker after each batch, for metrics: batch size, inference seconds, and the
@@ -81,6 +88,19 @@ class Scheduler {
     Scheduler& scheduler_;
   };
 
+  // A request from its decoding until its response is built. The constructor waits while
+  // max_in_flight others are alive, and throws DeadlineExceeded if the deadline passes first.
+  class Admission {
+   public:
+    Admission(Scheduler& s, Clock::time_point deadline);
+    ~Admission();
+    Admission(const Admission&) = delete;
+    Admission& operator=(const Admission&) = delete;
+
+   private:
+    Scheduler& scheduler_;
+  };
+
   void shutdown();  // idempotent
   bool ready() const;
   int depth() const;
@@ -94,6 +114,7 @@ class Scheduler {
   void work(size_t worker);
   std::vector<std::unique_ptr<Job>> take_batch(std::unique_lock<std::mutex>& lock, size_t worker);
   void run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch);
+  void trim_when_idle(std::unique_lock<std::mutex>& lock);
 
   std::vector<std::unique_ptr<Engine>> engines_;
   SchedulerOptions options_;
@@ -103,7 +124,11 @@ class Scheduler {
   std::condition_variable wake_;
   std::deque<std::unique_ptr<Job>> queue_;
   bool accepting_ = false, stopping_ = false;
-  int arriving_ = 0;  // live Arrivals
+  int arriving_ = 0;   // live Arrivals
+  int in_flight_ = 0;  // live Admissions
+  bool trim_pending_ = false;
+  Clock::time_point last_batch_end_;
+  std::condition_variable admissible_;
   std::vector<Clock::time_point> beats_;
   std::vector<std::thread> workers_;
 };

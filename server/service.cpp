@@ -20,6 +20,43 @@ double seconds_since(Clock::time_point t) {
 
 json size_json(int w, int h) { return {{"width", w}, {"height", h}}; }
 
+// body's text with its "outputs": null replaced by the encoded outputs, their base64 written
+// into the text directly (see proto/wire.h). The text is sized once, and each file is freed
+// as soon as it is copied, so the files are not held twice over.
+std::string body_with_outputs(const json& body, std::vector<io::EncodedOutput>& encoded) {
+  const std::string head = body.dump();
+  // A quote inside a string is escaped, so this text occurs once: as the member.
+  const std::string member = "\"outputs\":";
+  const size_t value_at = head.find(member + "null") + member.size();
+  std::vector<std::string> names;
+  std::vector<json> metas;
+  size_t size = head.size() + 2;
+  for (const io::EncodedOutput& e : encoded) {
+    const io::OutputInfo& oi = io::info(e.output);
+    names.push_back(json(oi.name).dump() + ":");
+    metas.push_back({{"format", e.format},
+                     {"media_type", e.media_type},
+                     {"unit", oi.unit},
+                     {"scale", e.scale},
+                     {"width", e.width},
+                     {"height", e.height}});
+    size += names.back().size() + proto::object_with_data_size(metas.back(), e.bytes.size()) + 1;
+  }
+  std::string text;
+  text.reserve(size);
+  text.append(head, 0, value_at);
+  text += "{";
+  for (size_t i = 0; i < encoded.size(); ++i) {
+    if (i > 0) text += ",";
+    text += names[i];
+    proto::append_object_with_data(text, metas[i], encoded[i].bytes);
+    std::string().swap(encoded[i].bytes);
+  }
+  text += "}";
+  text.append(head, value_at + 4);  // after "null"
+  return text;
+}
+
 }  // namespace
 
 Service::Service(Config config) : config_(std::move(config)) {
@@ -83,8 +120,6 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   authorize(r);
   Scheduler& scheduler = ready_scheduler();
   const Clock::time_point deadline = deadline_of(r, arrival);
-  std::optional<Scheduler::Arrival> arriving;
-  arriving.emplace(scheduler);  // until submitted: a worker may wait for this request's batch
   const PredictRequest req = parse_predict(r);
 
   Limits limits;
@@ -100,6 +135,14 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
                           " pixels and " + std::to_string(limits.max_side) + " per side");
   };
   check_size(declared.width, declared.height);
+  std::optional<Scheduler::Admission> admission;  // until the response is built
+  try {
+    admission.emplace(scheduler, deadline);
+  } catch (const DeadlineExceeded& e) {
+    throw HttpError(504, "deadline-exceeded", "Deadline exceeded", e.what());
+  }
+  std::optional<Scheduler::Arrival> arriving;
+  arriving.emplace(scheduler);  // until submitted: a worker may wait for this request's batch
   cv::Mat image;
   try {
     image = io::decode_rgb(req.image, "image");
@@ -139,6 +182,12 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   std::vector<io::EncodedOutput> encoded;
   for (const io::Output o : req.outputs)
     encoded.push_back(io::encode(result.prediction, image, o, req.format, config_.png_level));
+  // The maps and the image go before the body is built: a request holds its maps or its
+  // response, never both (see docs/PERFORMANCE.md, Memory).
+  const Geometry g = result.prediction.geometry;
+  const cv::Size image_size = image.size();
+  result.prediction = {};
+  image.release();
   const double total = seconds_since(arrival);
   const std::string timing = "queue;dur=" + std::to_string(result.queue_seconds * 1000) +
                              ", inference;dur=" + std::to_string(result.inference_seconds * 1000) +
@@ -149,22 +198,11 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
     res.body = std::move(encoded.front().bytes);
     return;
   }
-  const Geometry& g = result.prediction.geometry;
   const EngineInfo& info = scheduler.engine().info();
-  // The outputs' base64 is written into the text directly (see proto/wire.h).
-  std::string outputs = "{";
-  for (const io::EncodedOutput& e : encoded) {
-    const io::OutputInfo& oi = io::info(e.output);
-    const json meta = {{"format", e.format}, {"media_type", e.media_type}, {"unit", oi.unit},
-                       {"scale", e.scale},   {"width", e.width},           {"height", e.height}};
-    outputs += (outputs.size() > 1 ? "," : "") + json(oi.name).dump() + ":" +
-               proto::object_with_data(meta, proto::base64_encode(e.bytes));
-  }
-  outputs += "}";
   const json body = {{"request_id", r.id},
                      {"model", {{"id", info.model_id}, {"version", info.model_version}}},
                      {"device", result.device},
-                     {"image", size_json(image.cols, image.rows)},
+                     {"image", size_json(image_size.width, image_size.height)},
                      {"intrinsics",
                       {{"received", proto::intrinsics_json(g.image_intrinsics)},
                        {"network", proto::intrinsics_json(g.network_intrinsics)}}},
@@ -179,10 +217,7 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
                       {{"queue_seconds", result.queue_seconds},
                        {"inference_seconds", result.inference_seconds},
                        {"total_seconds", seconds_since(arrival)}}}};
-  // A quote inside a string is escaped, so this text occurs once: as the member.
-  res.body = body.dump();
-  const std::string placeholder = "\"outputs\":null";
-  res.body.replace(res.body.find(placeholder), placeholder.size(), "\"outputs\":" + outputs);
+  res.body = body_with_outputs(body, encoded);
 }
 
 void Service::model(const HttpRequest& r, HttpResponse& res) {

@@ -62,7 +62,7 @@ void check_round_trip(int w, int h, Intrinsics k, WorkingResolution res, int lev
   const SampleScale s = output_sample_scale(g, lw, lh);
   const DeviceTensor src = upload(stand_in, Layout::kPlain, 0);
   cl::Buffer dst(device().context(), CL_MEM_WRITE_ONLY, size_t(2) * w * h * 4);
-  enqueue_sample_output(device(), src, 0, 0, 2, float(s.x), float(s.y), false, dst, w, h);
+  enqueue_sample_output(device(), src, 0, 0, 2, float(s.x), float(s.y), false, false, dst, w, h);
   std::vector<float> got(size_t(2) * w * h);
   device().queue().enqueueReadBuffer(dst, CL_TRUE, 0, got.size() * 4, got.data());
   const double rx = double(g.valid_width) / w, ry = double(g.valid_height) / h;

@@ -169,10 +169,10 @@ TEST(Engine, PredictBatchMatchesReferencePipeline) {
     const ReferenceOutputs r = run_reference(g, weights, rgb, 96, 72, {geo.network_intrinsics});
     std::vector<float> dc(size_t(2) * 135 * 101), nr(size_t(3) * 135 * 101);
     const float sx = float(96.0 / 135 * r.depth.w / 96), sy = float(72.0 / 101 * r.depth.h / 96);
-    ref::sample_output(ref::whole(r.depth), 0, 0, 2, sx, sy, false, 135, 101, dc.data());
+    ref::sample_output(ref::whole(r.depth), 0, 0, 2, sx, sy, false, false, 135, 101, dc.data());
     const float nsx = float(96.0 / 135 * r.normals.w / 96),
                 nsy = float(72.0 / 101 * r.normals.h / 96);
-    ref::sample_output(ref::whole(r.normals), 0, 2, 3, nsx, nsy, true, 135, 101, nr.data());
+    ref::sample_output(ref::whole(r.normals), 0, 2, 3, nsx, nsy, true, true, 135, 101, nr.data());
     const std::vector<float> xi(dc.begin(), dc.begin() + 135 * 101);
     const std::vector<float> conf(dc.begin() + 135 * 101, dc.end());
     const cv::Mat& id = got[i].inverse_depth;
@@ -183,11 +183,10 @@ TEST(Engine, PredictBatchMatchesReferencePipeline) {
     expect_close(
         std::vector<float>(got[i].confidence.begin<float>(), got[i].confidence.end<float>()), conf,
         1e-4f, 1e-3f, "engine confidence, image " + std::to_string(i));
-    std::vector<cv::Mat> planes;
-    cv::split(got[i].normals, planes);
-    std::vector<float> gn;
-    for (const cv::Mat& p : planes) gn.insert(gn.end(), p.begin<float>(), p.end<float>());
-    expect_close(gn, nr, 1e-3f, 1e-3f, "engine normals, image " + std::to_string(i));
+    ASSERT_TRUE(got[i].normals.isContinuous());
+    const float* n0 = got[i].normals.ptr<float>();
+    expect_close(std::vector<float>(n0, n0 + nr.size()), nr, 1e-3f, 1e-3f,
+                 "engine normals, image " + std::to_string(i));
   }
 }
 

@@ -271,23 +271,25 @@ TEST(InputConvert, MatchesReferenceAndZeroesPadding) {
 
 TEST(SampleOutput, MatchesReference) {
   std::mt19937 rng(13);
-  for (int i = 0; i < 8; ++i) {
+  for (int i = 0; i < 12; ++i) {
     const int n = 2, c = 5, h = 2 + int(rng() % 30), w = 2 + int(rng() % 30);
     const int ow = 1 + int(rng() % 70), oh = 1 + int(rng() % 50);
     const float sx = 0.1f + float(rng() % 100) / 50.f, sy = 0.1f + float(rng() % 100) / 50.f;
-    const bool normalize = i % 2;
+    const bool normalize = i % 2, interleaved = i % 4 >= 2;
     const int c0 = normalize ? 2 : 0, channels = normalize ? 3 : 2;
     const ref::Tensor src = random_tensor(rng, n, c, h, w);
     std::vector<float> want(size_t(channels) * ow * oh);
-    ref::sample_output(whole(src), 1, c0, channels, sx, sy, normalize, ow, oh, want.data());
+    ref::sample_output(whole(src), 1, c0, channels, sx, sy, normalize, interleaved, ow, oh,
+                       want.data());
     const DeviceTensor dsrc = upload(src, Layout::kPlain, 1);
     cl::Buffer dst(device().context(), CL_MEM_WRITE_ONLY, want.size() * 4);
-    enqueue_sample_output(device(), dsrc, 1, c0, channels, sx, sy, normalize, dst, ow, oh);
+    enqueue_sample_output(device(), dsrc, 1, c0, channels, sx, sy, normalize, interleaved, dst, ow,
+                          oh);
     std::vector<float> got(want.size());
     device().queue().enqueueReadBuffer(dst, CL_TRUE, 0, got.size() * 4, got.data());
     std::ostringstream what;
     what << w << "x" << h << " -> " << ow << "x" << oh << " scale " << sx << "," << sy
-         << " normalize=" << normalize;
+         << " normalize=" << normalize << " interleaved=" << interleaved;
     expect_close(got, want, 1e-5f, 1e-4f, what.str());
   }
 }

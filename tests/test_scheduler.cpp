@@ -1,9 +1,13 @@
 // The daemon's queue on its own, with a real engine: batching of equal network sizes, a bad
-// job in a batch failing alone, deadlines passing in the queue, a full queue, and shutdown
-// finishing what was queued.
+// job in a batch failing alone, deadlines passing in the queue, a full queue, the bound on
+// requests in flight, and shutdown finishing what was queued.
 #include <gtest/gtest.h>
+#include <malloc.h>
 
+#include <cstdlib>
 #include <opencv2/core.hpp>
+#include <optional>
+#include <thread>
 
 #include "engine/error.h"
 #include "server/scheduler.h"
@@ -13,14 +17,17 @@ namespace {
 
 const std::string kModel = std::string(CAMDEPTH_SOURCE_DIR) + "/models/camdepth-small.safetensors";
 
-std::unique_ptr<Scheduler> make(int queue_depth, int max_batch, int wait_ms) {
+std::unique_ptr<Scheduler> make(int queue_depth, int max_batch, int wait_ms, int max_in_flight = 4,
+                                int idle_trim_ms = 2000) {
   std::vector<std::unique_ptr<Engine>> engines;
   EngineOptions o;
   o.cache_dir = CAMDEPTH_KERNEL_CACHE;
   engines.push_back(Engine::create(kModel, o));
   auto s = std::make_unique<Scheduler>(
       std::move(engines),
-      SchedulerOptions{queue_depth, max_batch, std::chrono::milliseconds(wait_ms)}, nullptr);
+      SchedulerOptions{queue_depth, max_batch, std::chrono::milliseconds(wait_ms), max_in_flight,
+                       std::chrono::milliseconds(idle_trim_ms)},
+      nullptr);
   s->warm_up(64, 48, {50, 50, 32, 24});
   return s;
 }
@@ -104,6 +111,49 @@ TEST(Scheduler, FullQueueDeadlinesAndShutdown) {
   EXPECT_EQ(last.get().prediction.inverse_depth.cols, 640);
   EXPECT_THROW(s->submit(big, {500, 500, 320, 240}, in_seconds(60)), NotAccepting);
   EXPECT_FALSE(s->ready());
+}
+
+TEST(Scheduler, AdmissionBoundsTheRequestsInFlight) {
+  auto s = make(16, 1, 0, 2);
+  std::optional<Scheduler::Admission> first;
+  first.emplace(*s, in_seconds(60));
+  const Scheduler::Admission second(*s, in_seconds(60));
+  EXPECT_THROW(Scheduler::Admission(*s, in_seconds(0.2)), DeadlineExceeded);
+  // A third waits for a place, and gets the one the first gives back.
+  std::promise<void> admitted;
+  std::thread third([&] {
+    const Scheduler::Admission a(*s, in_seconds(120));
+    admitted.set_value();
+  });
+  std::future<void> in = admitted.get_future();
+  EXPECT_EQ(in.wait_for(std::chrono::milliseconds(300)), std::future_status::timeout);
+  first.reset();
+  EXPECT_EQ(in.wait_for(std::chrono::seconds(60)), std::future_status::ready);
+  third.join();
+  // Stopping lets waiting requests through, for submit() to answer NotAccepting.
+  const Scheduler::Admission again(*s, in_seconds(60));
+  s->shutdown();
+  const Scheduler::Admission after(*s, in_seconds(60));
+  EXPECT_THROW(s->submit(image(64, 48, 1), {50, 50, 32, 24}, in_seconds(60)), NotAccepting);
+}
+
+TEST(Scheduler, AnIdleServiceHandsFreedHeapBack) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the sanitizer's allocator keeps its own heap";
+#else
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);  // as camdepthd: big blocks come from the heap
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  auto s = make(16, 1, 0, 4, 100);
+  // A freed 32 MB block at the top of the heap stays there, releasable.
+  char* volatile block = static_cast<char*>(std::malloc(32 << 20));
+  block[0] = 1;
+  std::free(block);
+  ASSERT_GE(mallinfo2().keepcost, size_t(32) << 20);
+  s->submit(image(64, 48, 1), {50, 50, 32, 24}, in_seconds(60)).get();
+  for (int i = 0; i < 200 && mallinfo2().keepcost >= (size_t(32) << 20); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_LT(mallinfo2().keepcost, size_t(32) << 20);
+#endif
 }
 
 }  // namespace

@@ -31,8 +31,11 @@ TEST(Base64, RefusesWhatIsNotBase64) {
 
 TEST(LiftDataMembers, TakesEveryDataValueOutAndLeavesValidJson) {
   const nlohmann::json meta = {{"format", "exr"}, {"width", 3}};
-  std::string text = "{\"request_id\":\"say \\\"data\\\":\\\"x\\\"\",\"outputs\":{\"a\":" +
-                     object_with_data(meta, "QUJD") + ",\"b\": {\"data\" : \"REVG\"}}}";
+  std::string text = "{\"request_id\":\"say \\\"data\\\":\\\"x\\\"\",\"outputs\":{\"a\":";
+  const size_t before = text.size();
+  append_object_with_data(text, meta, "ABC");
+  EXPECT_EQ(text.size() - before, object_with_data_size(meta, 3));
+  text += ",\"b\": {\"data\" : \"REVG\"}}}";
   const std::vector<std::string> values = lift_data_members(text);
   ASSERT_EQ(values, (std::vector<std::string>{"QUJD", "REVG"}));
   const nlohmann::json j = nlohmann::json::parse(text);

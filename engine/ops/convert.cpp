@@ -24,8 +24,8 @@ void enqueue_input_convert(Device& d, const cl::Buffer& rgb, int valid_w, int va
 }
 
 void enqueue_sample_output(Device& d, const DeviceTensor& src, int n, int c0, int channels,
-                           float scale_x, float scale_y, bool normalize, const cl::Buffer& dst,
-                           int out_w, int out_h) {
+                           float scale_x, float scale_y, bool normalize, bool interleaved,
+                           const cl::Buffer& dst, int out_w, int out_h) {
   cl::Kernel& k = d.kernel("sample_output");
   int a = 0;
   k.setArg(a++, src.buffer);
@@ -39,6 +39,7 @@ void enqueue_sample_output(Device& d, const DeviceTensor& src, int n, int c0, in
   k.setArg(a++, scale_x);
   k.setArg(a++, scale_y);
   k.setArg(a++, normalize ? 1 : 0);
+  k.setArg(a++, interleaved ? 1 : 0);
   k.setArg(a++, dst);
   k.setArg(a++, out_w);
   k.setArg(a++, out_h);

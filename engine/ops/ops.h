@@ -97,10 +97,11 @@ void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_s
                    bool normals, const DeviceTensor& out);
 void enqueue_input_convert(Device& d, const cl::Buffer& rgb, int valid_w, int valid_h,
                            const Architecture& arch, const DeviceTensor& out);
-// Writes planar [channels][out_h][out_w] floats of sample n to dst.
+// Writes the floats of sample n to dst: planar [channels][out_h][out_w], or interleaved
+// [out_h][out_w][channels].
 void enqueue_sample_output(Device& d, const DeviceTensor& src, int n, int c0, int channels,
-                           float scale_x, float scale_y, bool normalize, const cl::Buffer& dst,
-                           int out_w, int out_h);
+                           float scale_x, float scale_y, bool normalize, bool interleaved,
+                           const cl::Buffer& dst, int out_w, int out_h);
 void enqueue_clear_halo(Device& d, const DeviceTensor& whole_tensor);
 
 }  // namespace camdepth

@@ -269,7 +269,8 @@ def post_together(d, n):
 
 class Load(unittest.TestCase):
     def test_full_queue_answers_503_with_retry_after(self):
-        d = Daemon("--queue-depth", "2", "--max-batch", "1", "--http-threads", "32")
+        d = Daemon("--queue-depth", "2", "--max-batch", "1", "--http-threads", "32",
+                   "--max-in-flight", "32")
         try:
             results = post_together(d, 24)
             statuses = sorted(r[0] for r in results)
@@ -284,8 +285,29 @@ class Load(unittest.TestCase):
         finally:
             self.assertEqual(d.terminate(), 0)
 
+    def test_requests_beyond_max_in_flight_wait_for_a_place(self):
+        d = Daemon("--max-batch", "1", "--http-threads", "32", "--max-in-flight", "2")
+        try:
+            body, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
+                                    read_sample())
+            threads, results = concurrent(12, lambda i: d.request(
+                "POST", "/v1/predict", body, {"Content-Type": ctype}))
+            # Without the bound, a dozen requests queue up behind the one running.
+            deepest = 0
+            while any(t.is_alive() for t in threads):
+                metrics = d.request("GET", "/metrics")[2].decode()
+                deepest = max(deepest, int(re.search(r"^camdepth_queue_depth (\d+)$", metrics,
+                                                     re.M).group(1)))
+                time.sleep(0.005)
+            for t in threads:
+                t.join()
+            self.assertLessEqual(deepest, 2)
+            self.assertEqual([r[0] for r in results], [200] * 12)
+        finally:
+            self.assertEqual(d.terminate(), 0)
+
     def test_sigterm_lets_requests_in_flight_finish(self):
-        d = Daemon("--max-batch", "1", "--http-threads", "32")
+        d = Daemon("--max-batch", "1", "--http-threads", "32", "--max-in-flight", "32")
         body, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
                                 read_sample())
         threads, results = concurrent(12, lambda i: d.request(

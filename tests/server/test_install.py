@@ -64,14 +64,15 @@ class Install(unittest.TestCase):
         for text, message in [("listen = 127.0.0.1\n", "HOST:PORT"),
                               ("queue_depth = many\n", "queue_depth"),
                               ("colour = red\n", "unknown key"),
-                              ("max_batch = 8\nqueue_depth = 4\n", "max_batch")]:
+                              ("max_batch = 8\nqueue_depth = 4\n", "max_batch"),
+                              ("max_in_flight = 2\n", "max_in_flight")]:
             bad = os.path.join(WORK_DIR, "bad.conf")
             with open(bad, "w") as f:
                 f.write("# a comment\n" + text)
             p = sh(daemon, "--config", bad, "--model", model, "--check-config")
             self.assertEqual(p.returncode, 2, text)
             self.assertIn(message, p.stderr)
-            if "max_batch" not in text:
+            if message not in ("max_batch", "max_in_flight"):  # whole-file checks
                 self.assertIn("bad.conf:2:", p.stderr)
         p = sh(daemon, "--model", "/no/such/model.safetensors", "--check-config")
         self.assertEqual(p.returncode, 2)
