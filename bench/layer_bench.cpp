@@ -69,6 +69,12 @@ BENCHMARK(BM_Conv)
     ->Args({256, 256, 3, 40, 30, 0})
     ->Args({256, 256, 3, 40, 30, 1})
     ->Args({64, 256, 1, 80, 60, 0})
+    // The shipped model's finest levels at 640x480, inputs whose last block is part-used
+    // (38 = 32 + 6 maps, 66 = 32 + 32 + a 2-channel prediction, 69 = ... + 5).
+    ->Args({38, 32, 3, 320, 240, 0})
+    ->Args({66, 32, 3, 320, 240, 0})
+    ->Args({66, 32, 3, 320, 240, 1})
+    ->Args({69, 32, 3, 160, 120, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -25,3 +25,27 @@ inline size_t blocked_index(int n, int cb, int y, int x, int cbt, int h, int w, 
 inline size_t plain_index(int n, int c, int y, int x, int ct, int h, int w, int halo) {
   return (((size_t)n * ct + c) * (h + 2 * halo) + (y + halo)) * (w + 2 * halo) + (x + halo);
 }
+
+// The register tile of the convolution kernels: COB*16 output channels (acc[c], weights wp)
+// for PIX pixels. Adds input channel ci, whose value at pixel p is X (an expression of p).
+#define TILE_FMA(ci, X)                                               \
+  {                                                                   \
+    const float16 w0_ = wp[(ci)*COB];                                 \
+    const float16 w1_ = COB > 1 ? wp[(ci)*COB + 1] : (float16)(0.0f); \
+    const float16 w2_ = COB > 2 ? wp[(ci)*COB + 2] : (float16)(0.0f); \
+    _Pragma("unroll") for (int p = 0; p < PIX; ++p) {                 \
+      const float16 x_ = (float16)(X);                                \
+      acc[0][p] = fma(x_, w0_, acc[0][p]);                            \
+      if (COB > 1) acc[1][p] = fma(x_, w1_, acc[1][p]);               \
+      if (COB > 2) acc[2][p] = fma(x_, w2_, acc[2][p]);               \
+    }                                                                 \
+  }
+
+// Input channel blocks of a concatenation segment that ends early (the 6 CAM-Conv maps, a 2-
+// or 5-channel prediction) hold zeros past their last channel, and so do their weights. In
+// the decoder such blocks come first or last in a convolution's input: the used lanes of
+// those two come as arguments and the kernels skip the rest. A part-used block in between is
+// computed whole, which its zeros make correct.
+inline int block_lanes(int cb, int cin_blocks, int first_lanes, int last_lanes) {
+  return cb == 0 ? first_lanes : cb == cin_blocks - 1 ? last_lanes : 16;
+}

@@ -17,7 +17,8 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
                               int out_h, int out_w, int out_halo, int out_cb0,
                               __global const float* res, int res_cbt, int res_halo, int res_cb0,
                               int has_res, int k, int stride, int pad, int act, float slope,
-                              int groups, const int COB, const int FIXED_STRIDE) {
+                              int groups, int first_lanes, int last_lanes, const int COB,
+                              const int FIXED_STRIDE, const int EDGES) {
   if (FIXED_STRIDE > 0) stride = FIXED_STRIDE;
   const int ox0 = get_global_id(0) * PIX;
   const int oy = get_global_id(1);
@@ -39,24 +40,27 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
   __global const float16* wp = (__global const float16*)wt + (size_t)g * cin_blocks * kk * 16 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
     __global const float* icb = ibase + cb * plane;
-    for (int t = 0; t < kk; ++t) {
-      const int ky = t / k;
-      const int kx = t - ky * k;
-      __global const float* ip = icb + (ky * pitch_w + kx) * 16;
+    const int lanes = EDGES ? block_lanes(cb, cin_blocks, first_lanes, last_lanes) : 16;
+    if (!EDGES || lanes == 16) {
+      for (int t = 0; t < kk; ++t) {
+        const int ky = t / k;
+        const int kx = t - ky * k;
+        __global const float* ip = icb + (ky * pitch_w + kx) * 16;
 #pragma unroll
-      for (int ci = 0; ci < 16; ++ci) {
-        const float16 w0 = wp[ci * COB];
-        const float16 w1 = COB > 1 ? wp[ci * COB + 1] : (float16)(0.0f);
-        const float16 w2 = COB > 2 ? wp[ci * COB + 2] : (float16)(0.0f);
-#pragma unroll
-        for (int p = 0; p < PIX; ++p) {
-          const float16 x = (float16)(ip[p * step + ci]);
-          acc[0][p] = fma(x, w0, acc[0][p]);
-          if (COB > 1) acc[1][p] = fma(x, w1, acc[1][p]);
-          if (COB > 2) acc[2][p] = fma(x, w2, acc[2][p]);
-        }
+        for (int ci = 0; ci < 16; ++ci) TILE_FMA(ci, ip[p * step + ci]);
+        wp += 16 * COB;
       }
-      wp += 16 * COB;
+    } else {
+      for (int t = 0; t < kk; ++t) {
+        const int ky = t / k;
+        const int kx = t - ky * k;
+        __global const float* ip = icb + (ky * pitch_w + kx) * 16;
+        for (int ci = 0; ci < lanes; ci += 2) {  // in pairs: a lane past the last is zero
+          TILE_FMA(ci, ip[p * step + ci]);
+          TILE_FMA(ci + 1, ip[p * step + ci + 1]);
+        }
+        wp += 16 * COB;
+      }
     }
   }
 
@@ -86,37 +90,54 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
       int cin_blocks, __global const float *wt, __global const float *bias, __global float *out, \
       int out_cbt, int out_h, int out_w, int out_halo, int out_cb0, __global const float *res,   \
       int res_cbt, int res_halo, int res_cb0, int has_res, int k, int stride, int pad, int act,  \
-      float slope, int groups
+      float slope, int groups, int first_lanes, int last_lanes
 #define CONV_BLOCKED_PASS                                                                      \
   in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_h, out_w,   \
       out_halo, out_cb0, res, res_cbt, res_halo, res_cb0, has_res, k, stride, pad, act, slope, \
-      groups
+      groups, first_lanes, last_lanes
 
 // Stride 1 is compiled separately so that input offsets fold into the loads' immediates.
 // 48 output channels per item (COB 3) serve widths of 48 and 144: with 16 or 32 per item those
 // layers lose a fifth of their speed to reloading the input.
-__kernel void conv2d_blocked_co48(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 3, 0); }
-__kernel void conv2d_blocked_s1_co48(CONV_BLOCKED_ARGS) {
-  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 1);
+__kernel void conv2d_blocked_co48(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 0, 0);
 }
-__kernel void conv2d_blocked_co32(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 2, 0); }
+__kernel void conv2d_blocked_s1_co48(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 1, 0);
+}
+__kernel void conv2d_blocked_co32(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 0, 0);
+}
 // Stride 2 (the encoder's down-sampling convolutions) likewise: with the stride a run-time
 // value they ran at 55-65% of the stride-1 speed.
 __kernel void conv2d_blocked_s2_co16(CONV_BLOCKED_ARGS) {
-  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 2);
+  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 2, 0);
 }
 __kernel void conv2d_blocked_s2_co32(CONV_BLOCKED_ARGS) {
-  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 2);
+  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 2, 0);
 }
 __kernel void conv2d_blocked_s2_co48(CONV_BLOCKED_ARGS) {
-  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 2);
+  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 2, 0);
 }
-__kernel void conv2d_blocked_co16(CONV_BLOCKED_ARGS) { conv_blocked_tile(CONV_BLOCKED_PASS, 1, 0); }
+__kernel void conv2d_blocked_co16(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 0, 0);
+}
 __kernel void conv2d_blocked_s1_co32(CONV_BLOCKED_ARGS) {
-  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 1);
+  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 1, 0);
 }
 __kernel void conv2d_blocked_s1_co16(CONV_BLOCKED_ARGS) {
-  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 1);
+  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 1, 0);
+}
+// Stride 1 with part-used first or last input blocks (see block_lanes). Separate kernels, because
+// the lane checks cost the other convolutions up to a third of their speed (1x1 most).
+__kernel void conv2d_blocked_s1_co16_edges(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 1, 1, 1);
+}
+__kernel void conv2d_blocked_s1_co32_edges(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 2, 1, 1);
+}
+__kernel void conv2d_blocked_s1_co48_edges(CONV_BLOCKED_ARGS) {
+  conv_blocked_tile(CONV_BLOCKED_PASS, 3, 1, 1);
 }
 
 // The same for a plain NCHW input with few channels (the RGB stem): weights are packed as
@@ -199,7 +220,8 @@ inline void conv_few_tile(__global const float* in, int in_cbt, int in_h, int in
                           __global const float* bias, __global float* out, int out_cbt, int out_h,
                           int out_w, int out_halo, int out_cb0, __global const float* res,
                           int res_cbt, int res_halo, int res_cb0, int has_res, int k, int stride,
-                          int pad, int act, float slope, int groups, const int CO, const int SP) {
+                          int pad, int act, float slope, int groups, int first_lanes,
+                          int last_lanes, const int CO, const int SP) {
   const int ox0 = get_global_id(0) * SP;
   const int oy = get_global_id(1);
   const int n = get_global_id(2);

@@ -70,7 +70,7 @@ __kernel void winograd_input_transform(__global const float* in, int in_cbt, int
 // between the last one and tiles_pad are computed from unwritten scratch and never read.
 inline void winograd_products(__global const float* v, int cin_blocks, int tiles, int tiles_pad,
                               __global const float* u, int groups, __global float* m,
-                              const int COB) {
+                              int first_lanes, int last_lanes, const int COB, const int EDGES) {
   const int chunk = get_global_id(1) * get_global_size(0) + get_global_id(0);
   const int t0 = chunk * PIX;
   if (t0 >= tiles) return;
@@ -88,17 +88,14 @@ inline void winograd_products(__global const float* v, int cin_blocks, int tiles
   __global const float16* wp =
       (__global const float16*)u + ((size_t)pos * groups + g) * cin_blocks * 16 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
+    const int lanes = EDGES ? block_lanes(cb, cin_blocks, first_lanes, last_lanes) : 16;
+    if (!EDGES || lanes == 16) {
 #pragma unroll
-    for (int ci = 0; ci < 16; ++ci) {
-      const float16 w0 = wp[ci * COB];
-      const float16 w1 = COB > 1 ? wp[ci * COB + 1] : (float16)(0.0f);
-      const float16 w2 = COB > 2 ? wp[ci * COB + 2] : (float16)(0.0f);
-#pragma unroll
-      for (int p = 0; p < PIX; ++p) {
-        const float16 x = (float16)(vp[p * 16 + ci]);
-        acc[0][p] = fma(x, w0, acc[0][p]);
-        if (COB > 1) acc[1][p] = fma(x, w1, acc[1][p]);
-        if (COB > 2) acc[2][p] = fma(x, w2, acc[2][p]);
+      for (int ci = 0; ci < 16; ++ci) TILE_FMA(ci, vp[p * 16 + ci]);
+    } else {
+      for (int ci = 0; ci < lanes; ci += 2) {  // in pairs: a lane past the last is zero
+        TILE_FMA(ci, vp[p * 16 + ci]);
+        TILE_FMA(ci + 1, vp[p * 16 + ci + 1]);
       }
     }
     vp += PIX * 16;
@@ -116,17 +113,28 @@ inline void winograd_products(__global const float* v, int cin_blocks, int tiles
 
 #define WINOGRAD_PRODUCTS_ARGS                                                                \
   __global const float *v, int cin_blocks, int tiles, int tiles_pad, __global const float *u, \
-      int groups, __global float *m
-#define WINOGRAD_PRODUCTS_PASS v, cin_blocks, tiles, tiles_pad, u, groups, m
+      int groups, __global float *m, int first_lanes, int last_lanes
+#define WINOGRAD_PRODUCTS_PASS \
+  v, cin_blocks, tiles, tiles_pad, u, groups, m, first_lanes, last_lanes
 
 __kernel void winograd_products_co16(WINOGRAD_PRODUCTS_ARGS) {
-  winograd_products(WINOGRAD_PRODUCTS_PASS, 1);
+  winograd_products(WINOGRAD_PRODUCTS_PASS, 1, 0);
 }
 __kernel void winograd_products_co32(WINOGRAD_PRODUCTS_ARGS) {
-  winograd_products(WINOGRAD_PRODUCTS_PASS, 2);
+  winograd_products(WINOGRAD_PRODUCTS_PASS, 2, 0);
 }
 __kernel void winograd_products_co48(WINOGRAD_PRODUCTS_ARGS) {
-  winograd_products(WINOGRAD_PRODUCTS_PASS, 3);
+  winograd_products(WINOGRAD_PRODUCTS_PASS, 3, 0);
+}
+// With part-used first or last input blocks (see block_lanes, and conv2d_blocked_s1_*_edges).
+__kernel void winograd_products_co16_edges(WINOGRAD_PRODUCTS_ARGS) {
+  winograd_products(WINOGRAD_PRODUCTS_PASS, 1, 1);
+}
+__kernel void winograd_products_co32_edges(WINOGRAD_PRODUCTS_ARGS) {
+  winograd_products(WINOGRAD_PRODUCTS_PASS, 2, 1);
+}
+__kernel void winograd_products_co48_edges(WINOGRAD_PRODUCTS_ARGS) {
+  winograd_products(WINOGRAD_PRODUCTS_PASS, 3, 1);
 }
 
 // One 2x2 output tile of one channel block per work-item: Y = A^T M A with

@@ -128,39 +128,43 @@ TEST(Conv2d, PlainInputMatchesReference) {
 }
 
 TEST(Conv2d, ConcatenatedInputWithPaddedSegments) {
-  // Input of two segments (6 maps + 21 features), each padded to 16 lanes on the device.
-  std::mt19937 rng(5);
-  const int n = 1, h = 11, w = 13, cout = 24;
-  const ref::Tensor a = random_tensor(rng, n, 6, h, w), b = random_tensor(rng, n, 21, h, w);
-  ref::Tensor cat(n, 27, h, w);
-  for (int c = 0; c < 27; ++c)
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x)
-        cat.at(0, c, y, x) = c < 6 ? a.at(0, c, y, x) : b.at(0, c - 6, y, x);
-  ConvWeights wt{random_floats(rng, size_t(cout) * 27 * 9), random_floats(rng, cout)};
-  ref::Tensor want(n, cout, h, w);
-  ref::conv2d(whole(cat), wt.weight.data(), wt.bias.data(), cout, 3, 1, 1, Activation::kNone, 0,
-              nullptr, whole(want));
-  // Device: segment 0 in block 0, segment 1 in blocks 1..2.
-  DeviceTensor din = alloc(n, 48, h, w, Layout::kBlocked16, 1, 0, 3, 0.f);
-  {
-    const DeviceTensor da = upload(a, Layout::kBlocked16, 1, 0, 3);
-    const DeviceTensor db = upload(b, Layout::kBlocked16, 1, 1, 3);
-    std::vector<float> ha(da.floats()), hb(db.floats());
-    device().queue().enqueueReadBuffer(da.buffer, CL_TRUE, 0, ha.size() * 4, ha.data());
-    device().queue().enqueueReadBuffer(db.buffer, CL_TRUE, 0, hb.size() * 4, hb.data());
-    const size_t plane = size_t(h + 2) * (w + 2) * 16;
-    for (size_t i = 0; i < ha.size(); ++i)
-      if (i >= plane) ha[i] = hb[i];  // blocks 1, 2 from b
-    device().queue().enqueueWriteBuffer(din.buffer, CL_TRUE, 0, ha.size() * 4, ha.data());
+  // Input of two segments, each padded to 16 lanes on the device: 6 maps + 21 features
+  // (blocks of 6, 16 and 5 lanes), and 6 + 37 (6, 16, 16, 5), directly and by Winograd. The
+  // kernels skip the unused lanes of the first and the last block.
+  struct Case {
+    int features;
+    ConvAlgorithm algorithm;
+  };
+  for (const Case& k : {Case{21, ConvAlgorithm::kDirect}, Case{37, ConvAlgorithm::kDirect},
+                        Case{21, ConvAlgorithm::kWinograd}, Case{37, ConvAlgorithm::kWinograd}}) {
+    std::mt19937 rng(5 + k.features);
+    const int n = 1, h = 11, w = 13, cout = 24, cin = 6 + k.features;
+    const ref::Tensor cat = random_tensor(rng, n, cin, h, w);
+    ConvWeights wt{random_floats(rng, size_t(cout) * cin * 9), random_floats(rng, cout)};
+    ref::Tensor want(n, cout, h, w);
+    ref::conv2d(whole(cat), wt.weight.data(), wt.bias.data(), cout, 3, 1, 1, Activation::kNone, 0,
+                nullptr, whole(want));
+    std::vector<int> map;
+    const int feature_lanes = (k.features + 15) / 16 * 16;
+    for (int i = 0; i < 16; ++i) map.push_back(i < 6 ? i : -1);
+    for (int i = 0; i < feature_lanes; ++i) map.push_back(i < k.features ? 6 + i : -1);
+    const int blocks = static_cast<int>(map.size()) / 16;
+    const DeviceTensor din = alloc(n, blocks * 16, h, w, Layout::kBlocked16, 1, 0, blocks, 0.f);
+    std::vector<float> host(din.floats(), 0.f);
+    for (size_t p = 0; p < map.size(); ++p)
+      for (int y = 0; y < h && map[p] >= 0; ++y)
+        for (int x = 0; x < w; ++x) host[din.index(0, int(p), y, x)] = cat.at(0, map[p], y, x);
+    device().queue().enqueueWriteBuffer(din.buffer, CL_TRUE, 0, host.size() * 4, host.data());
+    const PackedConv p = pack_conv(device(), wt, cin, cout, 3, 1, false, map, -1, k.algorithm);
+    EXPECT_EQ(p.first_lanes, 6);
+    EXPECT_EQ(p.last_lanes, 5);
+    const DeviceTensor dout = alloc(n, cout, h, w, Layout::kBlocked16, 0);
+    const ConvScratch scratch = make_conv_scratch(device(), conv_scratch_size(device(), p, dout));
+    enqueue_conv(device(), p, din, dout, nullptr, Activation::kNone, 0, &scratch);
+    expect_close(download(dout, cout).data, want.data, 1e-3f, 1e-4f,
+                 "concat 6+" + std::to_string(k.features) + " -> 24, " +
+                     (p.winograd ? "Winograd" : "direct"));
   }
-  std::vector<int> map;
-  for (int i = 0; i < 16; ++i) map.push_back(i < 6 ? i : -1);
-  for (int i = 0; i < 32; ++i) map.push_back(i < 21 ? 6 + i : -1);
-  const PackedConv p = pack_conv(device(), wt, 27, cout, 3, 1, false, map);
-  const DeviceTensor dout = alloc(n, cout, h, w, Layout::kBlocked16, 0);
-  enqueue_conv(device(), p, din, dout, nullptr, Activation::kNone, 0);
-  expect_close(download(dout, cout).data, want.data, 1e-3f, 1e-4f, "concat 6+21 -> 24");
 }
 
 TEST(Deconv4x4s2, MatchesReference) {

@@ -73,6 +73,20 @@ PackedConv pack_few_outputs(Device& d, PackedConv c, const ConvWeights& w,
   return c;
 }
 
+// A segment's channels fill its blocks from lane 0, so a block's used lanes end at its last
+// mapped channel. Plain inputs have no blocks.
+void count_edge_lanes(PackedConv& c, const std::vector<int>& input_channels) {
+  if (c.plain_input || input_channels.empty()) return;
+  auto used = [&](int block) {
+    int lanes = 0;
+    for (int l = 0; l < 16; ++l)
+      if (input_channels[size_t(block) * 16 + l] >= 0) lanes = l + 1;
+    return lanes;
+  };
+  c.first_lanes = used(0);
+  c.last_lanes = used(static_cast<int>(input_channels.size()) / 16 - 1);
+}
+
 bool winograd_applies(const PackedConv& c) {
   return !c.plain_input && c.kernel == 3 && c.stride == 1 && c.pad == 1 && c.cout != 2 &&
          c.cout != 5;
@@ -96,6 +110,7 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
   c.stride = stride;
   c.pad = pad < 0 ? kernel / 2 : pad;
   choose_tiling(c);
+  count_edge_lanes(c, input_channels);
   const int kk = kernel * kernel, cob = c.out_per_item;
   const int phys = static_cast<int>(input_channels.size());
   if (algorithm == ConvAlgorithm::kWinograd && !winograd_applies(c))
@@ -139,9 +154,11 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
                        : c.stride == 2 ? "conv2d_blocked_s2_co"
                                        : "conv2d_blocked_co";
-  const std::string name = c.few_outputs
-                               ? "conv2d_few_co" + std::to_string(c.few_outputs)
-                               : std::string(family) + std::to_string(16 * c.out_per_item);
+  const bool edges = c.stride == 1 && !c.plain_input && c.part_used_edges();
+  const std::string name =
+      c.few_outputs
+          ? "conv2d_few_co" + std::to_string(c.few_outputs)
+          : std::string(family) + std::to_string(16 * c.out_per_item) + (edges ? "_edges" : "");
   cl::Kernel& k = d.kernel(name);
   int a = 0;
   k.setArg(a++, in.buffer);
@@ -175,6 +192,10 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   k.setArg(a++, static_cast<int>(act));
   k.setArg(a++, slope);
   k.setArg(a++, c.groups);
+  if (!c.plain_input) {
+    k.setArg(a++, c.first_lanes);
+    k.setArg(a++, c.last_lanes);
+  }
   const int pix = c.few_outputs == 2 ? 8 : c.few_outputs == 5 ? 4 : d.params().conv_pixels;
   d.launch(k, cl::NDRange((out.w + pix - 1) / pix, out.h, size_t(out.n) * c.groups));
 }

@@ -40,6 +40,9 @@ struct PackedConv {
   // needs a ConvScratch. cin_blocks: the input view's span it was packed for.
   bool winograd = false;
   int cin_blocks = 0;
+  // Used lanes of the input's first and last channel blocks (16: all); see kernels/common.cl.
+  int first_lanes = 16, last_lanes = 16;
+  bool part_used_edges() const { return first_lanes < 16 || last_lanes < 16; }
 };
 
 enum class ConvAlgorithm {

@@ -71,7 +71,8 @@ void enqueue_band(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   input.setArg(a++, scratch.input);
   d.launch(input, cl::NDRange(chunk_items[0], chunk_items[1], size_t(in.n) * c.cin_blocks));
 
-  cl::Kernel& products = d.kernel("winograd_products_co" + std::to_string(16 * c.out_per_item));
+  cl::Kernel& products = d.kernel("winograd_products_co" + std::to_string(16 * c.out_per_item) +
+                                  (c.part_used_edges() ? "_edges" : ""));
   a = 0;
   products.setArg(a++, scratch.input);
   products.setArg(a++, c.cin_blocks);
@@ -80,6 +81,8 @@ void enqueue_band(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   products.setArg(a++, c.weights);
   products.setArg(a++, c.groups);
   products.setArg(a++, scratch.products);
+  products.setArg(a++, c.first_lanes);
+  products.setArg(a++, c.last_lanes);
   d.launch(products, cl::NDRange(chunk_items[0], chunk_items[1], size_t(out.n) * 16 * c.groups));
 
   cl::Kernel& output = d.kernel("winograd_output_transform");
