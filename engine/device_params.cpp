@@ -24,9 +24,12 @@ DeviceParams device_params(unsigned long device_type, const std::string& vendor,
     p.row = "cpu";
     p.conv_pixels = 8;
     p.row_work_groups = true;
-    // Winograd's transforms cost more than its saved multiplies below 64 channels; bands of
-    // 8 MiB are as fast as whole maps and cap the scratch (bench: BM_Conv .../winograd:1).
+    // Winograd's transforms cost more than its saved multiplies below 64 input channels, and
+    // below 64 outputs whatever the inputs (80 -> 32 ran at 0.75 and 80 -> 48 at 0.55 of the
+    // direct kernel's speed); bands of 8 MiB are as fast as whole maps and cap the scratch
+    // (bench: BM_Conv .../winograd:1).
     p.winograd_min_channels = 64;
+    p.winograd_min_outputs = 64;
     p.winograd_band_kib = 8192;
   } else if (device_type & CL_DEVICE_TYPE_GPU) {
     // GPUs have far more work-items than rows; fewer pixels per item keeps registers free
@@ -40,6 +43,8 @@ DeviceParams device_params(unsigned long device_type, const std::string& vendor,
   // For measuring the crossover on a new device (bench/, docs/PERFORMANCE.md).
   if (const char* env = std::getenv("CAMDEPTH_WINOGRAD_MIN_CHANNELS"); env && *env)
     p.winograd_min_channels = std::atoi(env);
+  if (const char* env = std::getenv("CAMDEPTH_WINOGRAD_MIN_OUTPUTS"); env && *env)
+    p.winograd_min_outputs = std::atoi(env);
   if (const char* env = std::getenv("CAMDEPTH_WINOGRAD_BAND_KIB"); env && *env)
     p.winograd_band_kib = std::atoi(env);
   return p;

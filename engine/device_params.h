@@ -9,9 +9,10 @@ struct DeviceParams {
   std::string row;              // which row of the table matched
   int conv_pixels = 8;          // -DPIX: output pixels per work-item in the direct convolution
   bool row_work_groups = true;  // one output row per work-group (else the driver chooses)
-  // 3x3 stride-1 convolutions with at least this many (physical) input channels run as
-  // Winograd F(2x2, 3x3); 0: never.
+  // 3x3 stride-1 convolutions with at least this many (physical) input channels and at least
+  // winograd_min_outputs output channels run as Winograd F(2x2, 3x3); 0: never.
   int winograd_min_channels = 64;
+  int winograd_min_outputs = 64;
   // Winograd runs in bands of tile rows whose transformed tensors take at most this many KiB,
   // so that they stay in the cache between its three kernels; 0: the whole map at once.
   int winograd_band_kib = 0;

@@ -92,9 +92,10 @@ bool winograd_applies(const PackedConv& c) {
          c.cout != 5;
 }
 
-bool winograd_pays(const Device& d, int physical_cin) {
-  const int min = d.params().winograd_min_channels;
-  return min > 0 && physical_cin >= min;
+bool winograd_pays(const Device& d, int physical_cin, int cout) {
+  const DeviceParams& p = d.params();
+  return p.winograd_min_channels > 0 && physical_cin >= p.winograd_min_channels &&
+         cout >= p.winograd_min_outputs;
 }
 
 }  // namespace
@@ -116,7 +117,7 @@ PackedConv pack_conv(Device& d, const ConvWeights& w, int cin, int cout, int ker
   if (algorithm == ConvAlgorithm::kWinograd && !winograd_applies(c))
     fail(ErrorKind::kInvalidArgument, "Winograd needs a 3x3 stride-1 convolution with padding 1");
   if (winograd_applies(c) && (algorithm == ConvAlgorithm::kWinograd ||
-                              (algorithm == ConvAlgorithm::kAuto && winograd_pays(d, phys))))
+                              (algorithm == ConvAlgorithm::kAuto && winograd_pays(d, phys, cout))))
     return pack_winograd(d, c, w, input_channels);
   if (!plain_input && (cout == 2 || cout == 5)) return pack_few_outputs(d, c, w, input_channels);
   std::vector<float> packed(size_t(c.groups) * phys * kk * cob * 16, 0.f);
