@@ -19,5 +19,5 @@ if(TARGET camdepth_train)
 endif()
 
 # The service around the engine: in-process against POST /v1/predict.
-add_executable(camdepth_service_latency service_latency.cpp)
+add_executable(camdepth_service_latency service_latency.cpp ../server/heap.cpp)
 target_link_libraries(camdepth_service_latency PRIVATE camdepth_engine camdepth_io camdepth_client)

@@ -20,6 +20,7 @@
 #include "engine/model.h"
 #include "io/images.h"
 #include "io/maps.h"
+#include "server/heap.h"
 
 namespace {
 
@@ -46,6 +47,7 @@ std::string read_file(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  camdepth::server::keep_freed_blocks_in_heap();  // as camdepthd, whose work this measures
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   std::string server, format = "exr";
   std::vector<std::string> pos;

@@ -1,5 +1,5 @@
 # camdepthd: the HTTP daemon.
-add_executable(camdepthd main.cpp config.cpp http.cpp metrics.cpp predict_request.cpp
+add_executable(camdepthd main.cpp config.cpp heap.cpp http.cpp metrics.cpp predict_request.cpp
                scheduler.cpp service.cpp systemd.cpp)
 target_link_libraries(camdepthd PRIVATE camdepth_engine camdepth_io camdepth_proto
                       camdepth_httplib)

@@ -2,7 +2,6 @@
 // proto/openapi.yaml over HTTP, and runs as a systemd notify service (READY after warm-up,
 // watchdog, STOPPING on SIGTERM). Exit codes: 0 clean shutdown or valid config, 1 runtime
 // failure (device, model, socket), 2 bad command line or config.
-#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
@@ -19,6 +18,7 @@
 #include "engine/error.h"
 #include "engine/model.h"
 #include "server/config.h"
+#include "server/heap.h"
 #include "server/http.h"
 #include "server/scheduler.h"
 #include "server/service.h"
@@ -176,12 +176,7 @@ int serve(const Config& config) {
 
 int main(int argc, char** argv) {
   using namespace camdepth::server;
-  // Requests allocate megabytes (images, maps, base64, the body) and free them again. glibc
-  // would hand such blocks back to the kernel each time, and touching fresh pages costs more
-  // here than the encoding itself; keep them in the heap for the next request instead.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 64 << 20);
-  mallopt(M_ARENA_MAX, 2);  // and not one heap per HTTP thread, each holding its own blocks
+  keep_freed_blocks_in_heap();
   // OpenCV decodes EXR only when asked to, before its first image call.
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   CommandLine cl;

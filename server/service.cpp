@@ -182,8 +182,8 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   std::vector<io::EncodedOutput> encoded;
   for (const io::Output o : req.outputs)
     encoded.push_back(io::encode(result.prediction, image, o, req.format, config_.png_level));
-  // The maps and the image go before the body is built: a request holds its maps or its
-  // response, never both (see docs/PERFORMANCE.md, Memory).
+  // The maps and the image go before the body is built, so that a request never holds its
+  // maps and its response body at once (see docs/PERFORMANCE.md, Memory).
   const Geometry g = result.prediction.geometry;
   const cv::Size image_size = image.size();
   result.prediction = {};
