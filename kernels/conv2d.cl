@@ -40,27 +40,22 @@ inline void conv_blocked_tile(__global const float* in, int in_cbt, int in_h, in
   __global const float16* wp = (__global const float16*)wt + (size_t)g * cin_blocks * kk * 16 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
     __global const float* icb = ibase + cb * plane;
+    // Without EDGES the check folds away: the other kernels keep the plain loop.
     const int lanes = EDGES ? block_lanes(cb, cin_blocks, first_lanes, last_lanes) : 16;
-    if (!EDGES || lanes == 16) {
-      for (int t = 0; t < kk; ++t) {
-        const int ky = t / k;
-        const int kx = t - ky * k;
-        __global const float* ip = icb + (ky * pitch_w + kx) * 16;
+    for (int t = 0; t < kk; ++t) {
+      const int ky = t / k;
+      const int kx = t - ky * k;
+      __global const float* ip = icb + (ky * pitch_w + kx) * 16;
+      if (lanes == 16) {
 #pragma unroll
         for (int ci = 0; ci < 16; ++ci) TILE_FMA(ci, ip[p * step + ci]);
-        wp += 16 * COB;
-      }
-    } else {
-      for (int t = 0; t < kk; ++t) {
-        const int ky = t / k;
-        const int kx = t - ky * k;
-        __global const float* ip = icb + (ky * pitch_w + kx) * 16;
+      } else {
         for (int ci = 0; ci < lanes; ci += 2) {  // in pairs: a lane past the last is zero
           TILE_FMA(ci, ip[p * step + ci]);
           TILE_FMA(ci + 1, ip[p * step + ci + 1]);
         }
-        wp += 16 * COB;
       }
+      wp += 16 * COB;
     }
   }
 

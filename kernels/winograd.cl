@@ -88,8 +88,9 @@ inline void winograd_products(__global const float* v, int cin_blocks, int tiles
   __global const float16* wp =
       (__global const float16*)u + ((size_t)pos * groups + g) * cin_blocks * 16 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
+    // Without EDGES the check folds away: the other kernels keep the plain loop.
     const int lanes = EDGES ? block_lanes(cb, cin_blocks, first_lanes, last_lanes) : 16;
-    if (!EDGES || lanes == 16) {
+    if (lanes == 16) {
 #pragma unroll
       for (int ci = 0; ci < 16; ++ci) TILE_FMA(ci, vp[p * 16 + ci]);
     } else {

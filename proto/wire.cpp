@@ -17,12 +17,10 @@ std::array<int8_t, 256> decoding_table() {
   return t;
 }
 
-}  // namespace
-
 size_t base64_size(size_t bytes) { return (bytes + 2) / 3 * 4; }
 
+// Appends the base64 of bytes to out, sized once and written by index: maps are megabytes.
 void append_base64(std::string& out, const std::string& bytes) {
-  // Sized once and written by index: images and maps are megabytes.
   const size_t start = out.size();
   out.resize(start + base64_size(bytes.size()), '=');
   const auto* in = reinterpret_cast<const uint8_t*>(bytes.data());
@@ -43,6 +41,16 @@ void append_base64(std::string& out, const std::string& bytes) {
     if (two) o[2] = kAlphabet[(v >> 6) & 63];
   }
 }
+
+// meta's compact text without its closing brace, ready for the "data" member.
+std::string open_object(const nlohmann::json& meta) {
+  std::string text = meta.dump();
+  text.pop_back();
+  if (text.size() > 1) text += ",";
+  return text + "\"data\":\"";
+}
+
+}  // namespace
 
 std::string base64_encode(const std::string& bytes) {
   std::string out;
@@ -82,18 +90,6 @@ std::optional<std::string> base64_decode(const std::string& text) {
 nlohmann::json intrinsics_json(const Intrinsics& k) {
   return {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}};
 }
-
-namespace {
-
-// meta's compact text without its closing brace, ready for the "data" member.
-std::string open_object(const nlohmann::json& meta) {
-  std::string text = meta.dump();
-  text.pop_back();
-  if (text.size() > 1) text += ",";
-  return text + "\"data\":\"";
-}
-
-}  // namespace
 
 void append_object_with_data(std::string& out, const nlohmann::json& meta,
                              const std::string& bytes) {

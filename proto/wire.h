@@ -11,9 +11,6 @@
 namespace camdepth::proto {
 
 std::string base64_encode(const std::string& bytes);
-size_t base64_size(size_t bytes);
-// Appends the base64 of bytes to out (which should have room reserved: maps are megabytes).
-void append_base64(std::string& out, const std::string& bytes);
 // Standard alphabet, padding optional, whitespace ignored; nullopt for anything else.
 std::optional<std::string> base64_decode(const std::string& text);
 

@@ -159,7 +159,7 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
 
 void Scheduler::trim_when_idle(std::unique_lock<std::mutex>& lock) {
   // camdepthd keeps freed blocks in the heap so that a burst of requests reuses its pages
-  // (server/main.cpp); once the service has been idle a while, they go back to the system.
+  // (server/heap.cpp); once the service has been idle a while, they go back to the system.
   if (!trim_pending_ || in_flight_ > 0 || !queue_.empty() ||
       Clock::now() - last_batch_end_ < options_.idle_trim_after)
     return;

@@ -155,7 +155,7 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
                        : c.stride == 2 ? "conv2d_blocked_s2_co"
                                        : "conv2d_blocked_co";
-  const bool edges = c.stride == 1 && !c.plain_input && c.part_used_edges();
+  const bool edges = c.stride == 1 && c.part_used_edges();
   const std::string name =
       c.few_outputs
           ? "conv2d_few_co" + std::to_string(c.few_outputs)

@@ -76,16 +76,14 @@ all_nets=(i-s1U i-s2U i-s3U i-s5f64 ii iii)
 # The mixed-camera pair trains first: (ii) against (iii) is the comparison the paper is about,
 # so an experiment cut short still has it.
 train_order=(ii iii i-s5f64 i-s1U i-s2U i-s3U)
-if [[ -n $only ]]; then
-  keep() { [[ $1 == ii || $1 == iii || ",$only," == *",$1,"* ]]; }
-  selected=()
-  for n in "${all_nets[@]}"; do keep "$n" && selected+=("$n"); done
-  all_nets=("${selected[@]}")
-  selected=()
-  for n in "${train_order[@]}"; do keep "$n" && selected+=("$n"); done
-  train_order=("${selected[@]}")
-fi
-nets=("${all_nets[@]}")
+selected() {  # the arguments that --nets keeps, in their order
+  for n in "$@"; do
+    [[ -z $only || $n == ii || $n == iii || ",$only," == *",$n,"* ]] && echo "$n"
+  done
+  return 0
+}
+mapfile -t nets < <(selected "${all_nets[@]}")
+mapfile -t train_order < <(selected "${train_order[@]}")
 train_net() {
   local net=$1 data=${net_data[$1]} flags=()
   [[ -f $out/runs/$net/model.safetensors ]] && return
