@@ -57,6 +57,7 @@ add_library(camdepth_engine STATIC
   engine/ops/conv2d.cpp
   engine/ops/convert.cpp
   engine/ops/deconv.cpp
+  engine/ops/depthwise.cpp
   engine/ops/heads.cpp
   engine/ops/pool.cpp
   engine/ops/resize.cpp

@@ -87,5 +87,65 @@ BENCHMARK(BM_Conv)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Depthwise convolutions move little arithmetic per byte: they are judged in GB/s, the bytes
+// of one read of the input and one write of the output (the least any kernel must move),
+// against BM_CopyBuffer's.
+void BM_Depthwise(benchmark::State& state) {
+  const int c = int(state.range(0)), k = int(state.range(1)), stride = int(state.range(2));
+  const int w = int(state.range(3)), h = int(state.range(4));
+  const int p = k / 2, ow = (w + 2 * p - k) / stride + 1, oh = (h + 2 * p - k) / stride + 1;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  ConvWeights cw;
+  cw.weight.resize(size_t(c) * k * k);
+  for (float& v : cw.weight) v = u(rng);
+  cw.bias.assign(c, 0.f);
+  std::vector<int> map;
+  for (int i = 0; i < (c + 15) / 16 * 16; ++i) map.push_back(i < c ? i : -1);
+  const PackedConv packed = pack_depthwise(device(), cw, c, k, stride, {p, p, p, p}, map);
+  const DeviceTensor in = make(1, c, h, w, p), out = make(1, c, oh, ow, 1);
+  auto run = [&] { enqueue_depthwise(device(), packed, in, out, Activation::kRelu6, 0); };
+  run();
+  device().queue().finish();
+  for (auto _ : state) {
+    for (int i = 0; i < 10; ++i) run();
+    device().queue().finish();
+  }
+  const double bytes = 4.0 * 16 * in.total * (double(w) * h + double(ow) * oh) * 10;
+  state.counters["GB/s"] =
+      benchmark::Counter(bytes * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Depthwise)
+    ->ArgNames({"c", "k", "stride", "w", "h"})
+    // FastDepth's encoder in the U-Net at 320x256, and its 5x5 decoder at 224x224.
+    ->Args({16, 3, 1, 160, 128})
+    ->Args({56, 3, 2, 160, 128})
+    ->Args({120, 3, 1, 80, 64})
+    ->Args({144, 3, 2, 80, 64})
+    ->Args({256, 3, 1, 40, 32})
+    ->Args({408, 3, 1, 20, 16})
+    ->Args({56, 5, 1, 112, 112})
+    ->Args({120, 5, 1, 56, 56})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The device's copy of one buffer into another, 64 MiB each way: the bandwidth the memory
+// gives this driver (bytes read plus bytes written).
+void BM_CopyBuffer(benchmark::State& state) {
+  const size_t bytes = size_t(64) << 20;
+  cl::Buffer a(device().context(), CL_MEM_READ_WRITE, bytes),
+      b(device().context(), CL_MEM_READ_WRITE, bytes);
+  device().queue().enqueueFillBuffer(a, 1.f, 0, bytes);
+  device().queue().enqueueCopyBuffer(a, b, 0, 0, bytes);
+  device().queue().finish();
+  for (auto _ : state) {
+    device().queue().enqueueCopyBuffer(a, b, 0, 0, bytes);
+    device().queue().finish();
+  }
+  state.counters["GB/s"] =
+      benchmark::Counter(2.0 * bytes * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CopyBuffer)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 }  // namespace camdepth::bench

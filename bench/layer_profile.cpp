@@ -26,18 +26,17 @@ std::string op_name(OpKind k) {
       return "camconv maps";
     case OpKind::kHeads:
       return "heads";
+    case OpKind::kDepthwise:
+      return "depthwise";
+    case OpKind::kUpsample:
+      return "upsample";
+    case OpKind::kDepthHeads:
+      return "depth heads";
   }
   return "?";
 }
 
-double node_flops(const Graph& g, const Node& nd) {
-  const TensorDef& out = g.tensors[nd.output.tensor];
-  const TensorDef& in = g.tensors[std::max(0, nd.input.tensor)];
-  if (nd.kind == OpKind::kConv)
-    return 2.0 * out.n * out.h * out.w * nd.cout * nd.cin * nd.kernel * nd.kernel;
-  if (nd.kind == OpKind::kDeconv) return 2.0 * in.n * in.h * in.w * nd.cout * nd.cin * 16;
-  return 0;
-}
+double node_flops(const Graph& g, const Node& nd) { return g.node_flops(nd); }
 
 // The convolutions the FMA-peak target is about: 3x3, stride 1, 32 or more channels.
 bool is_main_conv(const Node& nd) {
@@ -87,7 +86,7 @@ std::string per_layer_table(Device& d, int repeats, const Config& c, const Peak&
     const TensorDef& out = r.graph.tensors[nd.output.tensor];
     std::ostringstream shape, kernel;
     shape << out.segments[std::max(0, nd.output.segment)].channels << "x" << out.h << "x" << out.w;
-    if (nd.kind == OpKind::kConv || nd.kind == OpKind::kDeconv)
+    if (has_weights(nd.kind))
       kernel << nd.cin << "->" << nd.cout << " " << nd.kernel << "x" << nd.kernel << "/"
              << nd.stride;
     const double gflops = flops > 0 ? flops / t / 1e9 : 0;

@@ -1,15 +1,16 @@
 // camdepth_profile: the engine's whole-network and per-layer timings on one device, and with
 // --compare the same networks through libtorch side by side, in one process, as Markdown.
 //
-//   camdepth_profile [--device D] [--repeats N] [--compare] [--quick] [--write FILE]
+//   camdepth_profile [--device D] [--repeats N] [--compare] [--quick] [--nets A,B] [--write FILE]
 //
-// Whole networks: the shipped model and a ResNet-50 encoder (random weights: speed does not
-// depend on them), batch 1 and 4, at 256x192, 320x320 and 640x480 (--quick: the shipped model
-// at 256x192 only), median of N runs after a warm-up run. The engine enqueues each run whole
-// on one in-order queue and waits once. --compare runs the same graph and weights through
-// libtorch (see torch_runner.h), eager and tuned, and fails if its output differs from the
-// engine's. Per layer: every node of the shipped model at 640x480, batch 1, enqueued and
-// waited for on its own, against the measured FMA peak of the host.
+// Whole networks: the shipped model, a ResNet-50 encoder and the FastDepth-encoder U-Net
+// (models/arch/*.json; --nets picks some; random weights: speed does not depend on them), batch 1
+// and 4, at 256x192, 320x320 and 640x480 (--quick: the shipped model at 256x192 only), median of N
+// runs after a warm-up run. The engine enqueues each run whole on one in-order queue and waits
+// once. --compare runs the same graph and weights through libtorch (see torch_runner.h), eager and
+// tuned, and fails if its output differs from the engine's. Per layer: every node of the shipped
+// model at 640x480, batch 1, enqueued and waited for on its own, against the measured FMA peak of
+// the host.
 #include <malloc.h>
 
 #include <algorithm>
@@ -33,14 +34,15 @@ namespace {
 
 struct Options {
   std::string device, write;
+  std::vector<std::string> nets{"small", "resnet50", "fastdepth-unet"};
   int repeats = 5;
   bool compare = false, quick = false;
 };
 
-std::vector<Config> configs(bool quick) {
+std::vector<Config> configs(bool quick, const std::vector<std::string>& nets) {
   if (quick) return {{"small", 1, 256, 192}, {"small", 2, 256, 192}};
   std::vector<Config> out;
-  for (const std::string arch : {"small", "resnet50"})
+  for (const std::string& arch : nets)
     for (auto [w, h] : {std::pair{256, 192}, {320, 320}, {640, 480}})
       for (int n : {1, 4}) out.push_back({arch, n, w, h});
   return out;
@@ -96,7 +98,8 @@ int run(const Options& opt) {
   std::cerr << "FMA peak: " << peak.all << " GFLOP/s (" << peak.threads << " threads)\n";
 
   std::vector<NetworkRun> runs;
-  for (const Config& c : configs(opt.quick)) runs.push_back(time_engine(*d, c, opt.repeats));
+  for (const Config& c : configs(opt.quick, opt.nets))
+    runs.push_back(time_engine(*d, c, opt.repeats));
   // High-water marks of the process: the engine's runs, then libtorch's on top.
   const double engine_rss = peak_resident_mib();
   reset_peak_resident();
@@ -141,7 +144,11 @@ Options parse(int argc, char** argv) {
       o.repeats = std::max(1, std::stoi(argv[++i]));
     else if (a == "--write")
       o.write = argv[++i];
-    else
+    else if (a == "--nets") {
+      o.nets.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string net; std::getline(list, net, ',');) o.nets.push_back(net);
+    } else
       throw std::runtime_error("unknown option " + a);
   }
   return o;

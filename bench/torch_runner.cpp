@@ -47,7 +47,7 @@ struct TorchConv {
 class TunedRunner : public TorchRunner {
  public:
   TunedRunner(const Graph& g, const Model& m, const std::vector<Intrinsics>& k, TorchLayout layout)
-      : graph_(g), layout_(layout), depth_scale_(torch::ones({g.n})) {
+      : graph_(g), layout_(layout), k_(k), depth_scale_(torch::ones({g.n})) {
     const Architecture& a = g.arch;
     for (const auto& [name, cw] : m.folded()) convs_[name] = prepare_conv(name, cw);
     for (size_t i = 0; i < g.nodes.size(); ++i)
@@ -103,6 +103,21 @@ class TunedRunner : public TorchRunner {
           out = train::activate_heads(dense(read(nd.input)), nd.normals,
                                       graph_.arch.inverse_depth_softplus, depth_scale_);
           break;
+        case OpKind::kDepthwise:
+          out = activate_(conv(nd, compute(read(nd.input))), nd);
+          break;
+        case OpKind::kUpsample: {
+          const TensorDef& o = graph_.tensors[nd.output.tensor];
+          out = F::interpolate(dense(read(nd.input)), F::InterpolateFuncOptions()
+                                                          .size(std::vector<int64_t>{o.h, o.w})
+                                                          .mode(torch::kNearest));
+          if (nd.residual.tensor >= 0) out.add_(dense(read(nd.residual)));
+          out = compute(out);
+          break;
+        }
+        case OpKind::kDepthHeads:
+          out = train::depth_heads(dense(read(nd.input)), depth_scale_, k_);
+          break;
       }
       seg[nd.output.tensor][nd.output.segment] = out;
     }
@@ -113,12 +128,13 @@ class TunedRunner : public TorchRunner {
   TorchConv prepare_conv(const std::string& name, const ConvWeights& cw) {
     const Node* node = nullptr;
     for (const Node& nd : graph_.nodes)
-      if (nd.name == name && (nd.kind == OpKind::kConv || nd.kind == OpKind::kDeconv)) node = &nd;
+      if (nd.name == name && has_weights(nd.kind)) node = &nd;
     if (!node) throw std::logic_error("no node for weights " + name);
     const int64_t k = node->kind == OpKind::kDeconv ? 4 : node->kernel;
-    const std::vector<int64_t> shape = node->kind == OpKind::kDeconv
-                                           ? std::vector<int64_t>{node->cin, node->cout, k, k}
-                                           : std::vector<int64_t>{node->cout, node->cin, k, k};
+    const int64_t groups = node->kind == OpKind::kDepthwise ? node->cin : 1;
+    const std::vector<int64_t> shape =
+        node->kind == OpKind::kDeconv ? std::vector<int64_t>{node->cin, node->cout, k, k}
+                                      : std::vector<int64_t>{node->cout, node->cin / groups, k, k};
     TorchConv c;
     c.weight = torch::from_blob(const_cast<float*>(cw.weight.data()), shape).clone();
     c.bias = torch::from_blob(const_cast<float*>(cw.bias.data()), {node->cout}).clone();
@@ -131,7 +147,7 @@ class TunedRunner : public TorchRunner {
       c.weight = c.weight.contiguous(torch::MemoryFormat::ChannelsLast);
     if (layout_ == TorchLayout::kBlocked)
       c.weight = torch::mkldnn_reorder_conv2d_weight(c.weight.to_mkldnn(), {pad, pad},
-                                                     {stride, stride}, {1, 1}, 1);
+                                                     {stride, stride}, {1, 1}, groups);
     return c;
   }
 
@@ -179,12 +195,22 @@ class TunedRunner : public TorchRunner {
     return torch::pixel_shuffle(dense(y), 2);
   }
 
-  torch::Tensor conv(const Node& nd, const torch::Tensor& x) const {
+  // Depthwise convolutions run grouped; with unequal sides their padding is explicit.
+  torch::Tensor conv(const Node& nd, torch::Tensor x) const {
     const TorchConv& c = convs_.at(nd.name);
+    const bool depthwise = nd.kind == OpKind::kDepthwise;
+    const int64_t groups = depthwise ? nd.cin : 1;
+    const Padding& p = nd.padding;
+    int64_t pad = nd.pad;
+    if (depthwise && (p.top != p.bottom || p.left != p.right || p.top != p.left)) {
+      x = compute(F::pad(dense(x), F::PadFuncOptions({p.left, p.right, p.top, p.bottom})));
+      pad = 0;
+    }
     if (x.is_mkldnn())
-      return torch::mkldnn_convolution(x, c.weight, c.bias, {nd.pad, nd.pad},
-                                       {nd.stride, nd.stride}, {1, 1}, 1);
-    return torch::conv2d(x, c.weight, c.bias, nd.stride, nd.pad);
+      return torch::mkldnn_convolution(x, c.weight, c.bias, {pad, pad}, {nd.stride, nd.stride},
+                                       {1, 1}, groups);
+    const std::vector<int64_t> stride{nd.stride, nd.stride}, padding{pad, pad}, one{1, 1};
+    return torch::conv2d(x, c.weight, c.bias, stride, padding, one, groups);
   }
 
   // In place where the layout allows it; oneDNN tensors have only ReLU in libtorch.
@@ -199,6 +225,8 @@ class TunedRunner : public TorchRunner {
             dense(x), F::LeakyReLUFuncOptions().negative_slope(nd.slope).inplace(!x.is_mkldnn())));
       case Activation::kElu:
         return compute(F::elu(dense(x), F::ELUFuncOptions().inplace(!x.is_mkldnn())));
+      case Activation::kRelu6:
+        return compute(F::hardtanh(dense(x), F::HardtanhFuncOptions().min_val(0).max_val(6)));
     }
     return x;
   }
@@ -219,6 +247,7 @@ class TunedRunner : public TorchRunner {
 
   Graph graph_;
   TorchLayout layout_;
+  std::vector<Intrinsics> k_;
   std::map<std::string, TorchConv> convs_;
   std::map<size_t, torch::Tensor> cam_maps_;
   torch::Tensor depth_scale_, mean_, std_;

@@ -317,7 +317,12 @@ std::unique_ptr<Dataset> open_dataset(const std::string& spec) {
     path = path.substr(0, qm);
   }
   const auto q = parse_query(query, spec);
-  if (kind == "generic") return open_generic(path);
+  if (kind == "generic") {
+    for (const auto& [key, value] : q)
+      if (key != "prefix")
+        fail(ErrorKind::kInvalidArgument, spec + ": generic takes only prefix=, not " + key);
+    return open_generic(path, q.count("prefix") ? q.at("prefix") : "");
+  }
   if (kind == "kitti") return open_kitti(path);
   if (kind == "nyu") return open_nyu(path);
   if (kind == "tum") return open_tum(path);

@@ -21,7 +21,7 @@ struct Entry {
 
 class GenericDataset : public Dataset {
  public:
-  explicit GenericDataset(const std::string& dir) : dir_(dir) {
+  GenericDataset(const std::string& dir, const std::string& prefix) : dir_(dir) {
     const fs::path rgb_dir = dir_ / "rgb";
     if (!fs::is_directory(rgb_dir)) fail(ErrorKind::kIo, dir + ": no rgb/ folder");
     const fs::path shared = dir_ / "intrinsics.json";
@@ -29,6 +29,7 @@ class GenericDataset : public Dataset {
       if (!e.is_regular_file()) continue;
       Entry en;
       en.name = e.path().stem().string();
+      if (en.name.rfind(prefix, 0) != 0) continue;
       en.rgb = e.path();
       for (const char* ext : {".png", ".exr", ".tiff", ".tif"}) {
         const fs::path p = dir_ / "depth" / (en.name + ext);
@@ -47,7 +48,9 @@ class GenericDataset : public Dataset {
     }
     std::sort(entries_.begin(), entries_.end(),
               [](const Entry& a, const Entry& b) { return a.name < b.name; });
-    if (entries_.empty()) fail(ErrorKind::kIo, dir + ": rgb/ holds no images");
+    if (entries_.empty())
+      fail(ErrorKind::kIo, dir + ": rgb/ holds no images" +
+                               (prefix.empty() ? "" : " whose names start with '" + prefix + "'"));
   }
   size_t size() const override { return entries_.size(); }
   std::string description() const override { return "generic:" + dir_.string(); }
@@ -79,8 +82,8 @@ class GenericDataset : public Dataset {
 
 }  // namespace
 
-std::unique_ptr<Dataset> open_generic(const std::string& dir) {
-  return std::make_unique<GenericDataset>(dir);
+std::unique_ptr<Dataset> open_generic(const std::string& dir, const std::string& name_prefix) {
+  return std::make_unique<GenericDataset>(dir, name_prefix);
 }
 
 void write_generic(const std::string& dir, const Sample& s, const cv::Mat& normals,

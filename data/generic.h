@@ -15,7 +15,9 @@
 
 namespace camdepth::data {
 
-std::unique_ptr<Dataset> open_generic(const std::string& dir);
+// name_prefix: only the samples whose names start with it (one sequence of a folder, such as
+// `frag1_` of the SUN3D frames in ../shared/data/real), so that a split never mixes frames.
+std::unique_ptr<Dataset> open_generic(const std::string& dir, const std::string& name_prefix = "");
 
 struct WriteOptions {
   bool depth_png = true;   // 16-bit millimetres

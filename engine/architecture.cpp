@@ -34,7 +34,8 @@ Activation parse_activation(const std::string& s) {
   if (s == "relu") return Activation::kRelu;
   if (s == "leaky_relu") return Activation::kLeakyRelu;
   if (s == "elu") return Activation::kElu;
-  bad("unknown activation '" + s + "' (none, relu, leaky_relu, elu)");
+  if (s == "relu6") return Activation::kRelu6;
+  bad("unknown activation '" + s + "' (none, relu, leaky_relu, elu, relu6)");
 }
 
 std::vector<int> int_list(const json& j, const char* key, size_t expected) {
@@ -50,9 +51,32 @@ std::vector<int> int_list(const json& j, const char* key, size_t expected) {
   return out;
 }
 
-EncoderSpec parse_encoder(const json& j) {
+EncoderSpec parse_mobilenet_v1(const json& j) {
   EncoderSpec e;
+  e.type = EncoderType::kMobileNetV1;
+  const json stem = j.value("stem", json::object());
+  e.stem.channels = positive(stem, "channels", 32);
+  e.stem.kernel = 3;
+  e.stem.max_pool = false;
+  e.activation = parse_activation(value_or<std::string>(j, "activation", "relu6"));
+  if (!j.contains("blocks") || !j.at("blocks").is_array() || j.at("blocks").empty())
+    bad("'encoder.blocks' must be a non-empty list");
+  for (const auto& b : j.at("blocks")) {
+    DepthwiseBlockSpec spec;
+    spec.width = positive(b, "width", 64);
+    spec.stride = positive(b, "stride", 1);
+    if (spec.stride > 2) bad("block strides must be 1 or 2");
+    e.blocks.push_back(spec);
+  }
+  return e;
+}
+
+EncoderSpec parse_encoder(const json& j) {
   if (!j.is_object()) bad("'encoder' must be an object");
+  const std::string type = value_or<std::string>(j, "type", "resnet");
+  if (type == "mobilenet_v1") return parse_mobilenet_v1(j);
+  if (type != "resnet") bad("unknown encoder type '" + type + "' (resnet, mobilenet_v1)");
+  EncoderSpec e;
   const json stem = j.value("stem", json::object());
   e.stem.channels = positive(stem, "channels", 64);
   e.stem.kernel = positive(stem, "kernel", 7);
@@ -87,6 +111,13 @@ EncoderSpec parse_encoder(const json& j) {
 // Levels: level k has resolution 1/2^k. The stem gives level 1, the max-pool level 2, and
 // each stride-2 stage one more. Every level needs a feature map to serve as its skip.
 int count_levels(const EncoderSpec& e) {
+  if (e.type == EncoderType::kMobileNetV1) {
+    int level = 1;
+    for (const auto& b : e.blocks) level += b.stride == 2;
+    if (e.blocks.back().stride == 2 || e.blocks.front().stride == 2)
+      bad("every level needs a block of stride 1 after its down-sampling");
+    return level;
+  }
   int level = 1;
   bool level_has_stage_output = true;  // the stem output is level 1's skip
   if (e.stem.max_pool) {
@@ -104,7 +135,54 @@ int count_levels(const EncoderSpec& e) {
   return level;
 }
 
+// Channels of the encoder's skip feature on each level, finest (1/2) first.
+std::vector<int> skip_channels(const EncoderSpec& e) {
+  std::vector<int> out{e.stem.channels};
+  if (e.type == EncoderType::kMobileNetV1) {
+    for (const auto& b : e.blocks) {
+      if (b.stride == 2) out.push_back(0);
+      out.back() = b.width;
+    }
+    return out;
+  }
+  const int expansion = e.block == BlockType::kBottleneck ? e.expansion : 1;
+  if (e.stem.max_pool) out.push_back(0);
+  for (const auto& s : e.stages) {
+    if (s.stride == 2) out.push_back(0);
+    out.back() = s.width * expansion;
+  }
+  return out;
+}
+
+FastDepthDecoderSpec parse_fastdepth_decoder(const json& d, const EncoderSpec& e, int levels) {
+  FastDepthDecoderSpec f;
+  f.widths = int_list(d, "widths", levels);
+  f.kernel = positive(d, "kernel", 5);
+  if (f.kernel % 2 == 0) bad("the decoder kernel must be odd");
+  f.activation = parse_activation(value_or<std::string>(d, "activation", "relu"));
+  const std::vector<int> skips = skip_channels(e);
+  for (const auto& v : d.value("additive_skips", json::array())) {
+    if (!v.is_number_integer()) bad("'additive_skips' must hold encoder levels");
+    const int level = v.get<int>();
+    if (level < 1 || level >= levels)
+      bad("additive skip level " + std::to_string(level) + " is not between 1 and " +
+          std::to_string(levels - 1));
+    // The skip is added after decoder step (levels - level), which has that width.
+    const int width = f.widths[levels - level - 1];
+    if (skips[level - 1] != width)
+      bad("additive skip of level " + std::to_string(level) + " has " +
+          std::to_string(skips[level - 1]) + " channels, the decoder there " +
+          std::to_string(width));
+    f.additive_skip_levels.push_back(level);
+  }
+  return f;
+}
+
+void parse_output_scaling(const json& j, Architecture& a);
+
 }  // namespace
+
+int Architecture::encoder_levels() const { return count_levels(encoder); }
 
 const char* activation_name(Activation a) {
   switch (a) {
@@ -116,6 +194,8 @@ const char* activation_name(Activation a) {
       return "leaky_relu";
     case Activation::kElu:
       return "elu";
+    case Activation::kRelu6:
+      return "relu6";
   }
   return "?";
 }
@@ -130,16 +210,37 @@ Architecture Architecture::from_json(const json& j) {
   for (float s : a.input_std)
     if (!(s > 0)) bad("input.std entries must be > 0");
   a.default_longest_side = positive(j, "default_longest_side", 320);
+  if (j.contains("default_size")) {
+    const auto size = value_or<std::array<int, 2>>(j, "default_size", {0, 0});
+    if (size[0] <= 0 || size[1] <= 0) bad("'default_size' must be [width, height] > 0");
+    a.default_width = size[0];
+    a.default_height = size[1];
+  }
+  const std::string network = value_or<std::string>(j, "network", "camconv_unet");
+  if (network == "fastdepth") {
+    a.network = Network::kFastDepth;
+  } else if (network != "camconv_unet") {
+    bad("unknown network '" + network + "' (camconv_unet, fastdepth)");
+  }
   if (!j.contains("encoder")) bad("'encoder' is missing");
   a.encoder = parse_encoder(j.at("encoder"));
   const int levels = count_levels(a.encoder);
   a.size_multiple = positive(j, "size_multiple", 1 << levels);
   if (a.size_multiple % (1 << levels) != 0)
     bad("'size_multiple' must be a multiple of " + std::to_string(1 << levels));
-  a.camconv = value_or<bool>(j, "camconv", true);
+  if (a.default_width % a.size_multiple != 0 || a.default_height % a.size_multiple != 0)
+    bad("'default_size' must be a multiple of " + std::to_string(a.size_multiple));
+  a.camconv = value_or<bool>(j, "camconv", a.network == Network::kCamConvUNet);
 
   if (!j.contains("decoder") || !j.at("decoder").is_object()) bad("'decoder' is missing");
   const json& d = j.at("decoder");
+  if (a.network == Network::kFastDepth) {
+    if (a.camconv) bad("the fastdepth network has no CAM-Convs");
+    a.fastdepth = parse_fastdepth_decoder(d, a.encoder, levels);
+    a.predictions = {LevelPrediction{true}};
+    parse_output_scaling(j, a);
+    return a;
+  }
   a.decoder.skip_widths = int_list(d, "skip_widths", levels);
   a.decoder.widths = int_list(d, "widths", levels - 1);
   a.decoder.skip_kernel = positive(d, "skip_kernel", 3);
@@ -179,6 +280,13 @@ Architecture Architecture::from_json(const json& j) {
   for (const auto& p : a.predictions) any_normals |= p.normals;
   if (!any_normals) bad("at least one level must predict normals");
 
+  parse_output_scaling(j, a);
+  return a;
+}
+
+namespace {
+
+void parse_output_scaling(const json& j, Architecture& a) {
   if (j.contains("focal_normalization") && !j.at("focal_normalization").is_null()) {
     const float fn = value_or<float>(j, "focal_normalization", 0.f);
     if (!(fn > 0) || !std::isfinite(fn)) bad("'focal_normalization' must be > 0 or null");
@@ -187,47 +295,78 @@ Architecture Architecture::from_json(const json& j) {
   const std::string ida = value_or<std::string>(j, "inverse_depth_activation", "linear");
   if (ida != "linear" && ida != "softplus") bad("'inverse_depth_activation': linear or softplus");
   a.inverse_depth_softplus = ida == "softplus";
-  return a;
 }
 
-json Architecture::to_json() const {
-  json stages = json::array();
-  for (const auto& s : encoder.stages)
-    stages.push_back({{"width", s.width}, {"depth", s.depth}, {"stride", s.stride}});
-  json preds = json::array();
-  for (const auto& p : predictions) {
-    json heads = {"inverse_depth", "confidence"};
-    if (p.normals) heads.push_back("normals");
-    preds.push_back(heads);
+}  // namespace
+
+namespace {
+
+json encoder_json(const EncoderSpec& e) {
+  if (e.type == EncoderType::kMobileNetV1) {
+    json blocks = json::array();
+    for (const auto& b : e.blocks) blocks.push_back({{"width", b.width}, {"stride", b.stride}});
+    return {{"type", "mobilenet_v1"},
+            {"stem", {{"channels", e.stem.channels}}},
+            {"activation", activation_name(e.activation)},
+            {"blocks", blocks}};
   }
-  return {
+  json stages = json::array();
+  for (const auto& s : e.stages)
+    stages.push_back({{"width", s.width}, {"depth", s.depth}, {"stride", s.stride}});
+  return {{"type", "resnet"},
+          {"stem",
+           {{"channels", e.stem.channels},
+            {"kernel", e.stem.kernel},
+            {"stride", e.stem.stride},
+            {"max_pool", e.stem.max_pool}}},
+          {"block", e.block == BlockType::kBasic ? "basic" : "bottleneck"},
+          {"expansion", e.expansion},
+          {"bn_eps", e.bn_eps},
+          {"stages", stages}};
+}
+
+json decoder_json(const Architecture& a) {
+  if (a.network == Network::kFastDepth)
+    return {{"widths", a.fastdepth.widths},
+            {"kernel", a.fastdepth.kernel},
+            {"additive_skips", a.fastdepth.additive_skip_levels},
+            {"activation", activation_name(a.fastdepth.activation)}};
+  const DecoderSpec& d = a.decoder;
+  return {{"skip_widths", d.skip_widths},
+          {"widths", d.widths},
+          {"skip_kernel", d.skip_kernel},
+          {"convs_per_level", d.convs_per_level},
+          {"prediction_upsampling", d.upsample_prediction_upconv ? "upconv" : "bilinear"},
+          {"activation", activation_name(d.activation)},
+          {"leaky_slope", d.leaky_slope}};
+}
+
+}  // namespace
+
+json Architecture::to_json() const {
+  json j = {
       {"name", name},
+      {"network", network == Network::kFastDepth ? "fastdepth" : "camconv_unet"},
       {"input", {{"mean", input_mean}, {"std", input_std}}},
       {"size_multiple", size_multiple},
       {"default_longest_side", default_longest_side},
-      {"encoder",
-       {{"stem",
-         {{"channels", encoder.stem.channels},
-          {"kernel", encoder.stem.kernel},
-          {"stride", encoder.stem.stride},
-          {"max_pool", encoder.stem.max_pool}}},
-        {"block", encoder.block == BlockType::kBasic ? "basic" : "bottleneck"},
-        {"expansion", encoder.expansion},
-        {"bn_eps", encoder.bn_eps},
-        {"stages", stages}}},
+      {"encoder", encoder_json(encoder)},
       {"camconv", camconv},
-      {"decoder",
-       {{"skip_widths", decoder.skip_widths},
-        {"widths", decoder.widths},
-        {"skip_kernel", decoder.skip_kernel},
-        {"convs_per_level", decoder.convs_per_level},
-        {"prediction_upsampling", decoder.upsample_prediction_upconv ? "upconv" : "bilinear"},
-        {"activation", activation_name(decoder.activation)},
-        {"leaky_slope", decoder.leaky_slope}}},
-      {"predictions", preds},
+      {"decoder", decoder_json(*this)},
       {"focal_normalization", focal_normalization ? json(*focal_normalization) : json(nullptr)},
       {"inverse_depth_activation", inverse_depth_softplus ? "softplus" : "linear"},
   };
+  if (default_width > 0) j["default_size"] = {default_width, default_height};
+  if (network == Network::kCamConvUNet) {
+    json preds = json::array();
+    for (const auto& p : predictions) {
+      json heads = {"inverse_depth", "confidence"};
+      if (p.normals) heads.push_back("normals");
+      preds.push_back(heads);
+    }
+    j["predictions"] = preds;
+  }
+  return j;
 }
 
 }  // namespace camdepth

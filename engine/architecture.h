@@ -9,8 +9,16 @@
 
 namespace camdepth {
 
-enum class Activation { kNone = 0, kRelu = 1, kLeakyRelu = 2, kElu = 3 };
+enum class Activation { kNone = 0, kRelu = 1, kLeakyRelu = 2, kElu = 3, kRelu6 = 4 };
 enum class BlockType { kBasic, kBottleneck };
+// resnet: torchvision's ResNet (stem, stages of blocks). mobilenet_v1: a 3x3 stride-2 stem
+// convolution, then depthwise 3x3 + pointwise 1x1 pairs (MobileNetV1 and FastDepth's pruned
+// encoder, with their names `encoder.0.conv`, `encoder.N.dw`, `encoder.N.pw`).
+enum class EncoderType { kResNet, kMobileNetV1 };
+// camconv_unet: the paper's U-Net (predictions on every level). fastdepth: FastDepth's
+// NNConv5 decoder (5x5 depthwise + pointwise per level, nearest x2 upsampling, additive
+// skips) ending in one metric depth map at the input resolution.
+enum class Network { kCamConvUNet, kFastDepth };
 enum class Head { kInverseDepth, kConfidence, kNormals };
 
 struct StemSpec {
@@ -26,8 +34,16 @@ struct StageSpec {
   int stride = 1;
 };
 
+struct DepthwiseBlockSpec {  // mobilenet_v1: depthwise 3x3 (stride) + pointwise 1x1 (width)
+  int width = 64;
+  int stride = 1;
+};
+
 struct EncoderSpec {
+  EncoderType type = EncoderType::kResNet;
   StemSpec stem;
+  std::vector<DepthwiseBlockSpec> blocks;     // mobilenet_v1
+  Activation activation = Activation::kRelu;  // mobilenet_v1: ReLU6 in FastDepth
   BlockType block = BlockType::kBasic;
   int expansion = 4;  // bottleneck only
   std::vector<StageSpec> stages;
@@ -49,20 +65,35 @@ struct DecoderSpec {
   float leaky_slope = 0.1f;
 };
 
+// Network::kFastDepth: decoder level i (1 = coarsest) is a 5x5 depthwise and a 1x1
+// convolution of widths[i-1], then nearest x2; after the upsampling, the encoder's skip of that
+// resolution is added where `additive_skip_levels` lists it (encoder levels, 1 = 1/2).
+struct FastDepthDecoderSpec {
+  std::vector<int> widths;
+  int kernel = 5;
+  std::vector<int> additive_skip_levels;
+  Activation activation = Activation::kRelu;
+};
+
 struct Architecture {
   std::string name;
+  Network network = Network::kCamConvUNet;
   std::array<float, 3> input_mean{0.485f, 0.456f, 0.406f};
   std::array<float, 3> input_std{0.229f, 0.224f, 0.225f};
   int size_multiple = 32;
   int default_longest_side = 320;
+  int default_width = 0, default_height = 0;  // > 0: the default working size is fixed
   EncoderSpec encoder;
   bool camconv = true;
   DecoderSpec decoder;
+  FastDepthDecoderSpec fastdepth;            // Network::kFastDepth only
   std::vector<LevelPrediction> predictions;  // finest first, one per level
   std::optional<float> focal_normalization;  // f_n; none: the network predicts metric 1/m
   bool inverse_depth_softplus = false;       // otherwise linear
 
+  // Prediction levels; a FastDepth network has one, at the input resolution (level 0).
   int levels() const { return static_cast<int>(predictions.size()); }
+  int encoder_levels() const;                              // resolution halvings of the encoder
   static Architecture from_json(const nlohmann::json& j);  // validates, throws kInvalidModel
   nlohmann::json to_json() const;
 };

@@ -20,8 +20,14 @@ std::unique_ptr<Engine> Engine::create(Model model, const EngineOptions& options
   std::unique_ptr<Engine> e(new Engine());
   e->model_ = std::move(model);
   e->options_ = options;
-  if (e->options_.resolution.longest_side <= 0 && e->options_.resolution.fixed_width <= 0)
-    e->options_.resolution.longest_side = e->model_.arch.default_longest_side;
+  const Architecture& a = e->model_.arch;
+  WorkingResolution& r = e->options_.resolution;
+  if (r.longest_side <= 0 && r.fixed_width <= 0) {
+    // Networks trained at one fixed size (FastDepth: 224x224) keep it by default.
+    r.fixed_width = a.default_width;
+    r.fixed_height = a.default_height;
+    if (r.fixed_width <= 0) r.longest_side = a.default_longest_side;
+  }
   e->device_ = Device::open(options.device, options.cache_dir);
   const int m = e->model_.arch.size_multiple;
   const Graph nominal = build_graph(e->model_.arch, 1, m, m);

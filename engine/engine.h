@@ -25,7 +25,7 @@ struct PackedConv;
 struct EngineOptions {
   std::string device;     // see Device::open: "" = best device, an index, or a name substring
   std::string cache_dir;  // kernel binary cache; "" = the default location (see device.h)
-  WorkingResolution resolution;  // unset: the model's default longest side
+  WorkingResolution resolution;  // unset: the model's default size or longest side
   Limits limits;
   int max_cached_plans = 4;  // input shapes whose buffers stay allocated
 };
@@ -59,6 +59,7 @@ class Engine {
                                         const std::vector<Intrinsics>& k) const;
 
   const Architecture& architecture() const { return model_.arch; }
+  const WorkingResolution& resolution() const { return options_.resolution; }
   const EngineInfo& info() const { return info_; }
   Geometry geometry_for(int width, int height, const Intrinsics& k) const;
 

@@ -30,14 +30,19 @@ PackedWeights pack_weights(Device& d, const Graph& g,
                            const std::map<std::string, ConvWeights>& weights) {
   PackedWeights packed;
   for (const Node& nd : g.nodes) {
-    if (nd.kind != OpKind::kConv && nd.kind != OpKind::kDeconv) continue;
+    if (!has_weights(nd.kind)) continue;
     const auto it = weights.find(nd.name);
     if (it == weights.end()) fail(ErrorKind::kInvalidModel, "no weights for " + nd.name);
     const std::vector<int> map = physical_channels(g, nd.input);
     const bool plain = g.tensors[nd.input.tensor].layout == Layout::kPlain;
-    packed[nd.name] = nd.kind == OpKind::kConv ? pack_conv(d, it->second, nd.cin, nd.cout,
-                                                           nd.kernel, nd.stride, plain, map)
-                                               : pack_deconv(d, it->second, nd.cin, nd.cout, map);
+    if (nd.kind == OpKind::kConv) {
+      packed[nd.name] = pack_conv(d, it->second, nd.cin, nd.cout, nd.kernel, nd.stride, plain, map);
+    } else if (nd.kind == OpKind::kDeconv) {
+      packed[nd.name] = pack_deconv(d, it->second, nd.cin, nd.cout, map);
+    } else {
+      packed[nd.name] =
+          pack_depthwise(d, it->second, nd.cin, nd.kernel, nd.stride, nd.padding, map);
+    }
   }
   return packed;
 }
@@ -53,8 +58,7 @@ void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
   const size_t count = tensors.size();
   halo_.assign(count, 0);
   for (const Node& nd : graph_.nodes) {
-    if (nd.kind == OpKind::kConv || nd.kind == OpKind::kDeconv)
-      halo_[nd.input.tensor] = std::max(halo_[nd.input.tensor], nd.pad);
+    if (has_weights(nd.kind)) halo_[nd.input.tensor] = std::max(halo_[nd.input.tensor], nd.pad);
   }
   segment_offset_.resize(count);
   total_.assign(count, 0);
@@ -247,6 +251,20 @@ void Executor::enqueue_node(size_t i) {
     case OpKind::kHeads:
       enqueue_heads(device_, view(nd.input), depth_scale_, a.inverse_depth_softplus, nd.normals,
                     out);
+      break;
+    case OpKind::kDepthwise:
+      enqueue_depthwise(device_, weights_.at(nd.name), view(nd.input), out, nd.activation,
+                        nd.slope);
+      break;
+    case OpKind::kUpsample: {
+      DeviceTensor res;
+      if (nd.residual.tensor >= 0) res = view(nd.residual);
+      enqueue_upsample_nearest(device_, view(nd.input), out,
+                               nd.residual.tensor >= 0 ? &res : nullptr);
+      break;
+    }
+    case OpKind::kDepthHeads:
+      enqueue_depth_heads(device_, view(nd.input), intrinsics_, depth_scale_, out);
       break;
   }
 }

@@ -1,5 +1,6 @@
 #include "engine/graph.h"
 
+#include <algorithm>
 #include <numeric>
 
 #include "engine/error.h"
@@ -7,6 +8,12 @@
 namespace camdepth {
 
 int head_channels(bool normals) { return normals ? 5 : 2; }
+
+bool has_weights(OpKind kind) {
+  return kind == OpKind::kConv || kind == OpKind::kDeconv || kind == OpKind::kDepthwise;
+}
+
+int Padding::max() const { return std::max(std::max(top, left), std::max(bottom, right)); }
 
 namespace {
 
@@ -66,6 +73,37 @@ class Builder {
     conv(name, bn, input, {t, 0}, cout, k, stride, act, residual);
     return t;
   }
+  int depthwise_new(const std::string& name, int input, int k, int stride, Padding pad,
+                    Activation act) {
+    const TensorDef& in = def(input);
+    Node nd;
+    nd.kind = OpKind::kDepthwise;
+    nd.name = name;
+    nd.input = {input, -1};
+    nd.cin = nd.cout = in.c;
+    nd.kernel = k;
+    nd.stride = stride;
+    nd.padding = pad;
+    nd.pad = pad.max();
+    nd.activation = act;
+    const int oh = (in.h + pad.top + pad.bottom - k) / stride + 1;
+    const int ow = (in.w + pad.left + pad.right - k) / stride + 1;
+    nd.output = {tensor(name, {in.c}, oh, ow), 0};
+    add(nd);
+    return nd.output.tensor;
+  }
+  int upsample_new(const std::string& name, int input, int residual) {
+    const TensorDef& in = def(input);
+    Node nd;
+    nd.kind = OpKind::kUpsample;
+    nd.name = name;
+    nd.input = {input, -1};
+    nd.residual = {residual, -1};
+    nd.cin = nd.cout = in.c;
+    nd.output = {tensor(name, {in.c}, in.h * 2, in.w * 2), 0};
+    add(nd);
+    return nd.output.tensor;
+  }
   void deconv(const std::string& name, int input, View out, int cout, Activation act) {
     Node nd;
     nd.kind = OpKind::kDeconv;
@@ -123,8 +161,25 @@ int bottleneck_block(Builder& b, const std::string& p, int x, int width, int exp
   return b.conv_new(p + ".conv3", p + ".bn3", y2, cout, 1, 1, Activation::kRelu, shortcut);
 }
 
+// MobileNetV1 / FastDepth: `encoder.0.conv`, then `encoder.N.dw` + `encoder.N.pw`; symmetric
+// padding 1 on every 3x3, as FastDepth's PyTorch original (padding=1).
+std::vector<int> build_mobilenet_v1(Builder& b, const EncoderSpec& e, int image) {
+  int x = b.conv_new("encoder.0.conv", "", image, e.stem.channels, 3, 2, e.activation);
+  std::vector<int> skips{x};
+  for (size_t i = 0; i < e.blocks.size(); ++i) {
+    const std::string p = "encoder." + std::to_string(i + 1);
+    const DepthwiseBlockSpec& blk = e.blocks[i];
+    x = b.depthwise_new(p + ".dw", x, 3, blk.stride, {1, 1, 1, 1}, e.activation);
+    x = b.conv_new(p + ".pw", "", x, blk.width, 1, 1, e.activation);
+    if (blk.stride == 2) skips.push_back(x);
+    skips.back() = x;
+  }
+  return skips;
+}
+
 // Returns the skip feature of every level, finest first.
 std::vector<int> build_encoder(Builder& b, const EncoderSpec& e, int image) {
+  if (e.type == EncoderType::kMobileNetV1) return build_mobilenet_v1(b, e, image);
   std::vector<int> skips;
   int x = b.conv_new("encoder.conv1", "encoder.bn1", image, e.stem.channels, e.stem.kernel, 2,
                      Activation::kRelu);
@@ -172,6 +227,38 @@ void skip_conv(Builder& b, int level, int skip, View out) {
          a.decoder.skip_kernel, 1, a.decoder.activation);
 }
 
+// FastDepth's NNConv5 decoder: per level a depthwise k x k and a 1x1 convolution, nearest x2
+// and the additive skip; then a 1x1 convolution to metric depth and the depth heads.
+void build_fastdepth_decoder(Builder& b, const std::vector<int>& skips) {
+  const Architecture& a = b.graph().arch;
+  const FastDepthDecoderSpec& d = a.fastdepth;
+  const int levels = static_cast<int>(d.widths.size());
+  const int pad = d.kernel / 2;
+  int x = skips.back();
+  for (int i = 1; i <= levels; ++i) {
+    const std::string p = "decoder." + std::to_string(i);
+    x = b.depthwise_new(p + ".dw", x, d.kernel, 1, {pad, pad, pad, pad}, d.activation);
+    x = b.conv_new(p + ".pw", "", x, d.widths[i - 1], 1, 1, d.activation);
+    const int level = levels - i;
+    const bool add = std::find(d.additive_skip_levels.begin(), d.additive_skip_levels.end(),
+                               level) != d.additive_skip_levels.end();
+    x = b.upsample_new(p + ".up", x, add ? skips[level - 1] : -1);
+  }
+  const std::string p = "decoder." + std::to_string(levels + 1);
+  x = b.conv_new(p + ".pw", "", x, 1, 1, 1, d.activation);
+  const TensorDef depth = b.def(x);
+  const int out = b.tensor("prediction", {head_channels(true)}, depth.h, depth.w, Layout::kPlain);
+  Node nd;
+  nd.kind = OpKind::kDepthHeads;
+  nd.name = "depth_heads";
+  nd.input = {x, -1};
+  nd.output = {out, 0};
+  nd.normals = true;
+  b.add(nd);
+  b.graph().depth_output = out;
+  b.graph().normals_output = out;
+}
+
 }  // namespace
 
 Graph build_graph(const Architecture& arch, int n, int h, int w) {
@@ -185,6 +272,10 @@ Graph build_graph(const Architecture& arch, int n, int h, int w) {
   b.graph().image = image;
   b.simple(OpKind::kInputConvert, -1, {image, 0});
   const std::vector<int> skips = build_encoder(b, arch.encoder, image);
+  if (arch.network == Network::kFastDepth) {
+    build_fastdepth_decoder(b, skips);
+    return b.graph();
+  }
   const int levels = arch.levels();
   const DecoderSpec& d = arch.decoder;
 
@@ -245,15 +336,19 @@ std::vector<std::vector<int>> Graph::consumers() const {
   return c;
 }
 
+double Graph::node_flops(const Node& nd) const {
+  const TensorDef& in = tensors[nd.input.tensor >= 0 ? nd.input.tensor : 0];
+  const TensorDef& out = tensors[nd.output.tensor];
+  const double pixels = double(n) * out.h * out.w;
+  if (nd.kind == OpKind::kConv) return 2.0 * pixels * nd.cout * nd.cin * nd.kernel * nd.kernel;
+  if (nd.kind == OpKind::kDeconv) return 2.0 * n * in.h * in.w * nd.cout * nd.cin * 16;
+  if (nd.kind == OpKind::kDepthwise) return 2.0 * pixels * nd.cout * nd.kernel * nd.kernel;
+  return 0;
+}
+
 double Graph::flops() const {
   double total = 0;
-  for (const Node& nd : nodes) {
-    const TensorDef& in = tensors[nd.input.tensor >= 0 ? nd.input.tensor : 0];
-    const TensorDef& out = tensors[nd.output.tensor];
-    if (nd.kind == OpKind::kConv)
-      total += 2.0 * n * out.h * out.w * nd.cout * nd.cin * nd.kernel * nd.kernel;
-    if (nd.kind == OpKind::kDeconv) total += 2.0 * n * in.h * in.w * nd.cout * nd.cin * 16;
-  }
+  for (const Node& nd : nodes) total += node_flops(nd);
   return total;
 }
 
@@ -266,6 +361,8 @@ std::vector<ParamSpec> parameter_specs(const Architecture& arch) {
       specs.push_back({nd.name + ".weight", {nd.cout, nd.cin, nd.kernel, nd.kernel}});
     } else if (nd.kind == OpKind::kDeconv) {
       specs.push_back({nd.name + ".weight", {nd.cin, nd.cout, 4, 4}});
+    } else if (nd.kind == OpKind::kDepthwise) {
+      specs.push_back({nd.name + ".weight", {nd.cout, 1, nd.kernel, nd.kernel}});
     } else {
       continue;
     }

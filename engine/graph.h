@@ -29,16 +29,37 @@ struct View {
   int segment = -1;
 };
 
-enum class OpKind { kInputConvert, kConv, kDeconv, kMaxPool, kResize, kCamMaps, kHeads };
+// kDepthwise: one k x k filter per channel, explicit padding. kUpsample: nearest x2 (PyTorch
+// "nearest"), plus the residual when there is one. kDepthHeads: a metric depth map (one
+// channel) to the heads' plain [inverse depth, confidence, normals] (networks that predict
+// depth only, such as FastDepth).
+enum class OpKind {
+  kInputConvert,
+  kConv,
+  kDeconv,
+  kMaxPool,
+  kResize,
+  kCamMaps,
+  kHeads,
+  kDepthwise,
+  kUpsample,
+  kDepthHeads
+};
+
+struct Padding {
+  int top = 0, left = 0, bottom = 0, right = 0;
+  int max() const;
+};
 
 struct Node {
   OpKind kind = OpKind::kConv;
   std::string name;     // parameter prefix of conv/deconv weights
   std::string bn_name;  // batch-norm folded into this conv; empty: the conv has a bias
   View input;           // tensor read; none for ops that make data from the request
-  View residual;        // tensor added before the activation (conv only)
+  View residual;        // tensor added before the activation (conv, upsample)
   View output;          // always one segment
   int cin = 0, cout = 0, kernel = 1, stride = 1, pad = 0;
+  Padding padding;  // depthwise: per side (pad is their maximum)
   Activation activation = Activation::kNone;
   float slope = 0.f;
   bool align_corners = false;  // resize
@@ -58,6 +79,7 @@ struct Graph {
   // Which nodes read each tensor, in order; used for buffer lifetimes and halos.
   std::vector<std::vector<int>> consumers() const;
   double flops() const;
+  double node_flops(const Node& nd) const;  // multiply-adds x 2
 };
 
 struct ParamSpec {
@@ -71,5 +93,7 @@ Graph build_graph(const Architecture& arch, int n, int h, int w);
 std::vector<ParamSpec> parameter_specs(const Architecture& arch);
 
 int head_channels(bool normals);
+// Ops whose parameters are `<name>.weight` and a bias (or a folded batch-norm).
+bool has_weights(OpKind kind);
 
 }  // namespace camdepth

@@ -42,13 +42,25 @@ Model Model::load(const std::string& path) {
   } catch (const Error& e) {
     bad(e.what());
   }
-  m.id = file.metadata.count("id") ? file.metadata["id"] : m.arch.name;
-  m.version = file.metadata.count("version") ? file.metadata["version"] : "0";
+  Model checked = with_weights(m.arch, std::move(file.tensors), path);
+  checked.id = file.metadata.count("id") ? file.metadata["id"] : m.arch.name;
+  checked.version = file.metadata.count("version") ? file.metadata["version"] : "0";
+  return checked;
+}
+
+Model Model::with_weights(const Architecture& arch, std::map<std::string, StoredTensor> tensors,
+                          const std::string& path) {
+  auto bad = [&](const std::string& what) { fail(ErrorKind::kInvalidModel, path + ": " + what); };
+  Model m;
+  m.path = path;
+  m.arch = arch;
+  m.id = arch.name;
+  m.version = "0";
   std::set<std::string> expected;
   for (const ParamSpec& spec : parameter_specs(m.arch)) {
     expected.insert(spec.name);
-    const auto it = file.tensors.find(spec.name);
-    if (it == file.tensors.end())
+    const auto it = tensors.find(spec.name);
+    if (it == tensors.end())
       bad("tensor '" + spec.name + "' " + shape_text(spec.shape) +
           " is missing (the architecture needs it)");
     if (it->second.shape != spec.shape)
@@ -58,9 +70,9 @@ Model Model::load(const std::string& path) {
       for (float v : it->second.values)
         if (v < 0) bad("tensor '" + spec.name + "' holds a negative variance");
   }
-  for (const auto& [name, t] : file.tensors)
+  for (const auto& [name, t] : tensors)
     if (!expected.count(name)) bad("tensor '" + name + "' is not used by the architecture");
-  m.tensors = std::move(file.tensors);
+  m.tensors = std::move(tensors);
   return m;
 }
 
@@ -123,7 +135,7 @@ std::map<std::string, ConvWeights> Model::folded() const {
   std::map<std::string, ConvWeights> out;
   const int m = arch.size_multiple;
   for (const Node& nd : build_graph(arch, 1, m, m).nodes) {
-    if (nd.kind != OpKind::kConv && nd.kind != OpKind::kDeconv) continue;
+    if (!has_weights(nd.kind)) continue;
     ConvWeights cw;
     cw.weight = tensors.at(nd.name + ".weight").values;
     if (nd.bn_name.empty()) {

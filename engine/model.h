@@ -25,6 +25,10 @@ struct Model {
   std::map<std::string, StoredTensor> tensors;
 
   static Model load(const std::string& path);  // validates; throws kInvalidModel naming the tensor
+  // Weights named as the architecture names them, checked as load() checks a file's (every
+  // tensor present with its shape, none unused); path names them in errors.
+  static Model with_weights(const Architecture& arch, std::map<std::string, StoredTensor> tensors,
+                            const std::string& path);
   static Model random(const Architecture& arch, uint64_t seed);
   void save(const std::string& path, bool as_f16 = false) const;
   int64_t parameter_count() const;

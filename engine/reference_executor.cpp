@@ -58,6 +58,22 @@ ReferenceOutputs run_reference(const Graph& g, const std::map<std::string, ConvW
         ref::heads(read_view(t, g, nd.input), nd.normals, a.focal_normalization,
                    a.inverse_depth_softplus, k, out);
         break;
+      case OpKind::kDepthwise: {
+        const ConvWeights& w = weights.at(nd.name);
+        ref::depthwise_conv2d(read_view(t, g, nd.input), w.weight.data(), w.bias.data(), nd.kernel,
+                              nd.stride, nd.padding, nd.activation, nd.slope, out);
+        break;
+      }
+      case OpKind::kUpsample: {
+        ref::ConstSlice res{};
+        if (nd.residual.tensor >= 0) res = read_view(t, g, nd.residual);
+        ref::upsample_nearest(read_view(t, g, nd.input), nd.residual.tensor >= 0 ? &res : nullptr,
+                              out);
+        break;
+      }
+      case OpKind::kDepthHeads:
+        ref::depth_heads(read_view(t, g, nd.input), a.focal_normalization, k, out);
+        break;
     }
   }
   ReferenceOutputs out{t[g.depth_output], t[g.normals_output]};

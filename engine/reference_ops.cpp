@@ -16,8 +16,88 @@ float activate(float v, Activation a, float slope) {
       return v > 0 ? v : slope * v;
     case Activation::kElu:
       return v > 0 ? v : std::expm1(v);
+    case Activation::kRelu6:
+      return std::min(std::max(v, 0.f), 6.f);
   }
   return v;
+}
+
+void depthwise_conv2d(ConstSlice in, const float* weight, const float* bias, int kernel, int stride,
+                      Padding pad, Activation act, float slope, Slice out) {
+  const Tensor& src = *in.t;
+  for (int n = 0; n < src.n; ++n)
+    for (int c = 0; c < in.channels; ++c)
+      for (int oy = 0; oy < out.t->h; ++oy)
+        for (int ox = 0; ox < out.t->w; ++ox) {
+          double acc = bias[c];
+          for (int ky = 0; ky < kernel; ++ky) {
+            const int iy = oy * stride + ky - pad.top;
+            if (iy < 0 || iy >= src.h) continue;
+            for (int kx = 0; kx < kernel; ++kx) {
+              const int ix = ox * stride + kx - pad.left;
+              if (ix < 0 || ix >= src.w) continue;
+              acc += double(in.at(n, c, iy, ix)) * weight[(size_t(c) * kernel + ky) * kernel + kx];
+            }
+          }
+          out.t->at(n, out.offset + c, oy, ox) = activate(float(acc), act, slope);
+        }
+}
+
+void upsample_nearest(ConstSlice in, const ConstSlice* residual, Slice out) {
+  const Tensor& src = *in.t;
+  for (int n = 0; n < src.n; ++n)
+    for (int c = 0; c < in.channels; ++c)
+      for (int y = 0; y < out.t->h; ++y)
+        for (int x = 0; x < out.t->w; ++x) {
+          float v = in.at(n, c, y * src.h / out.t->h, x * src.w / out.t->w);
+          if (residual) v += residual->at(n, c, y, x);
+          out.t->at(n, out.offset + c, y, x) = v;
+        }
+}
+
+void depth_heads(ConstSlice depth, std::optional<float> focal_normalization,
+                 const std::vector<Intrinsics>& k, Slice out) {
+  const Tensor& src = *depth.t;
+  const int h = src.h, w = src.w;
+  for (int n = 0; n < src.n; ++n) {
+    const Intrinsics& ki = k[n];
+    const float scale = focal_normalization ? float(*focal_normalization / ki.mean_focal()) : 1.f;
+    // Metric depth for this camera, floored so that its logarithm and inverse stay finite.
+    auto z = [&](int y, int x) {
+      return std::max(depth.at(n, 0, std::clamp(y, 0, h - 1), std::clamp(x, 0, w - 1)),
+                      kMinDepthHeadsInput) /
+             scale;
+    };
+    auto point = [&](int y, int x, float p[3]) {
+      const int cy = std::clamp(y, 0, h - 1), cx = std::clamp(x, 0, w - 1);
+      const float d = z(cy, cx);
+      p[0] = float((cx + 0.5 - ki.cx) / ki.fx) * d;
+      p[1] = float((cy + 0.5 - ki.cy) / ki.fy) * d;
+      p[2] = d;
+    };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const float raw = depth.at(n, 0, y, x);
+        const bool valid = raw > kMinDepthHeadsInput;
+        float l[3], r[3], u[3], b[3];
+        point(y, x - 1, l);
+        point(y, x + 1, r);
+        point(y - 1, x, u);
+        point(y + 1, x, b);
+        const float dx[3] = {r[0] - l[0], r[1] - l[1], r[2] - l[2]};
+        const float dy[3] = {b[0] - u[0], b[1] - u[1], b[2] - u[2]};
+        float nv[3] = {dy[1] * dx[2] - dy[2] * dx[1], dy[2] * dx[0] - dy[0] * dx[2],
+                       dy[0] * dx[1] - dy[1] * dx[0]};
+        const float len =
+            std::max(std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]), 1e-12f);
+        const float gx = std::log(z(y, x + 1)) - std::log(z(y, x - 1));
+        const float gy = std::log(z(y + 1, x)) - std::log(z(y - 1, x));
+        const float g = 0.5f * std::sqrt(gx * gx + gy * gy);
+        out.t->at(n, out.offset + 0, y, x) = valid ? 1.f / z(y, x) : 0.f;
+        out.t->at(n, out.offset + 1, y, x) = valid ? std::exp(-kDepthHeadsEdgeSharpness * g) : 0.f;
+        for (int c = 0; c < 3; ++c) out.t->at(n, out.offset + 2 + c, y, x) = nv[c] / len;
+      }
+  }
 }
 
 void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel, int stride,

@@ -8,6 +8,7 @@
 
 #include "engine/architecture.h"
 #include "engine/camera.h"
+#include "engine/graph.h"
 
 namespace camdepth::ref {
 
@@ -48,6 +49,24 @@ void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int
 void deconv4x4s2(ConstSlice in, const float* weight, const float* bias, int cout, Activation act,
                  float slope, Slice out);
 void maxpool3x3s2(ConstSlice in, Slice out);
+// weight [c][1][k][k] (PyTorch groups = channels); padding per side.
+void depthwise_conv2d(ConstSlice in, const float* weight, const float* bias, int kernel, int stride,
+                      Padding pad, Activation act, float slope, Slice out);
+// PyTorch "nearest": out(y, x) = in(floor(y * in_h / out_h), floor(x * in_w / out_w)), plus
+// the residual at (y, x) when given.
+void upsample_nearest(ConstSlice in, const ConstSlice* residual, Slice out);
+
+// Depth heads, for networks that predict metric depth d (for focal f_n when focal-normalized;
+// d * f / f_n for a camera of focal f) and neither confidence nor normals:
+// - inverse depth 1 / d (0 where d <= kMinDepthHeadsInput: no depth);
+// - normals of the surface the depth map describes: the cross product of the central
+//   differences of the back-projected points (one-sided at the border), facing the camera;
+// - confidence exp(-s |grad ln d|) with s = kDepthHeadsEdgeSharpness: depth discontinuities,
+//   where such networks err most, get little; a geometric estimate, not a learned one.
+constexpr float kMinDepthHeadsInput = 1e-3f;
+constexpr float kDepthHeadsEdgeSharpness = 10.f;
+void depth_heads(ConstSlice depth, std::optional<float> focal_normalization,
+                 const std::vector<Intrinsics>& k, Slice out);
 void resize_bilinear(ConstSlice in, bool align_corners, Slice out);
 // Six maps [nc_x, nc_y, fov_x, fov_y, cc_x, cc_y] at the size of out, for a network input of
 // full_w x full_h and one intrinsics per sample.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <vector>
 
 #include "engine/error.h"
 
@@ -129,7 +130,20 @@ nlohmann::json to_json(const Metrics& m) {
           {"images", m.images},     {"pixels", m.pixels}};
 }
 
-std::string markdown_table(const Accumulator& a) {
+double median_valid_depth(const cv::Mat& gt, const Protocol& p) {
+  const cv::Rect roi = crop_rect(p.crop, gt.size());
+  std::vector<float> valid;
+  for (int y = roi.y; y < roi.y + roi.height; ++y)
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      const float g = gt.at<float>(y, x);
+      if (g > p.min_depth && g < p.max_depth) valid.push_back(g);
+    }
+  if (valid.empty()) return 0;
+  std::nth_element(valid.begin(), valid.begin() + valid.size() / 2, valid.end());
+  return valid[valid.size() / 2];
+}
+
+std::string markdown_table(const Accumulator& a, const std::string& predictor) {
   std::ostringstream o;
   o << "| camera | images | abs.rel | sq.rel | rmse | rmse.log | sc.inv | l1.inv | δ<1.25 | "
        "δ<1.25² | δ<1.25³ |\n"
@@ -139,8 +153,9 @@ std::string markdown_table(const Accumulator& a) {
       << m.abs_rel << " | " << m.sq_rel << " | " << m.rmse << " | " << m.rmse_log << " | "
       << m.sc_inv << " | " << m.l1_inv << " | " << m.d1 << " | " << m.d2 << " | " << m.d3 << " |\n";
   };
-  for (const auto& [g, s] : a.groups()) row(g, Accumulator::mean(s));
-  row("**all**", a.overall());
+  const std::string suffix = predictor.empty() ? "" : " — " + predictor;
+  for (const auto& [g, s] : a.groups()) row(g + suffix, Accumulator::mean(s));
+  row("**all**" + suffix, a.overall());
   return o.str();
 }
 

@@ -39,6 +39,9 @@ class Accumulator {
 };
 
 nlohmann::json to_json(const Metrics& m);
-std::string markdown_table(const Accumulator& a);
+// predictor: appended to each row's camera ("— median oracle"), when not empty.
+std::string markdown_table(const Accumulator& a, const std::string& predictor = "");
+// The median of the ground truth's valid depths (range and crop of p); 0 when none is valid.
+double median_valid_depth(const cv::Mat& gt, const Protocol& p);
 
 }  // namespace camdepth::eval

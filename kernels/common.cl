@@ -9,11 +9,13 @@
 #define ACT_RELU 1
 #define ACT_LEAKY_RELU 2
 #define ACT_ELU 3
+#define ACT_RELU6 4
 
 inline float16 activate16(float16 v, int act, float slope) {
   if (act == ACT_RELU) return fmax(v, (float16)(0.0f));
   if (act == ACT_LEAKY_RELU) return select(v * slope, v, isgreater(v, (float16)(0.0f)));
   if (act == ACT_ELU) return select(expm1(v), v, isgreater(v, (float16)(0.0f)));
+  if (act == ACT_RELU6) return clamp(v, (float16)(0.0f), (float16)(6.0f));
   return v;
 }
 

@@ -22,3 +22,19 @@ __kernel void resize_bilinear(__global const float* in, int in_cbt, int in_h, in
   vstore16(top * (1 - ty) + bot * ty, 0,
            out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
 }
+
+// Nearest-neighbour resize (PyTorch "nearest": source index floor(d * in / out)), plus an
+// optional residual of the output's size (FastDepth's additive skips after its x2).
+__kernel void upsample_nearest(__global const float* in, int in_cbt, int in_h, int in_w,
+                               int in_halo, int in_cb0, __global float* out, int out_cbt, int out_h,
+                               int out_w, int out_halo, int out_cb0, __global const float* res,
+                               int res_cbt, int res_halo, int res_cb0, int has_res, int blocks) {
+  const int ox = get_global_id(0), oy = get_global_id(1);
+  const int n = get_global_id(2) / blocks, cb = get_global_id(2) % blocks;
+  if (ox >= out_w) return;
+  const int sy = oy * in_h / out_h, sx = ox * in_w / out_w;
+  float16 v = vload16(0, in + blocked_index(n, in_cb0 + cb, sy, sx, in_cbt, in_h, in_w, in_halo));
+  if (has_res)
+    v += vload16(0, res + blocked_index(n, res_cb0 + cb, oy, ox, res_cbt, out_h, out_w, res_halo));
+  vstore16(v, 0, out + blocked_index(n, out_cb0 + cb, oy, ox, out_cbt, out_h, out_w, out_halo));
+}

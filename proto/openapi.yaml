@@ -491,11 +491,16 @@ components:
             size_multiple:
               type: integer
         working_resolution:
+          description: images are resized so that their longest side has this length, or
+            (models trained at one size, such as the FastDepth baseline) to exactly width x height
           type: object
           additionalProperties: false
-          required: [longest_side]
           properties:
             longest_side:
+              type: integer
+            width:
+              type: integer
+            height:
               type: integer
         limits:
           type: object

@@ -144,8 +144,8 @@ int serve(const Config& config) {
         load_engines(config), so, [&service](int n, double s, const std::vector<double>& q) {
           service.metrics().batch(n, s, q);
         });
-    const Architecture& a = scheduler->engine().architecture();
-    const int side = config.longest_side > 0 ? config.longest_side : a.default_longest_side;
+    const WorkingResolution& r = scheduler->engine().resolution();
+    const int side = r.fixed_width > 0 ? r.fixed_width : r.longest_side;
     scheduler->warm_up(side, side * 3 / 4,
                        Intrinsics{side * 0.8, side * 0.8, side / 2.0, side * 3 / 8.0});
     published.store(scheduler.get());

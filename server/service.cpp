@@ -14,6 +14,11 @@ namespace {
 
 using nlohmann::json;
 
+json working_resolution_json(const WorkingResolution& r) {
+  if (r.fixed_width > 0) return {{"width", r.fixed_width}, {"height", r.fixed_height}};
+  return {{"longest_side", r.longest_side}};
+}
+
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -243,9 +248,7 @@ void Service::model(const HttpRequest& r, HttpResponse& res) {
         {"focal_normalization",
          a.focal_normalization ? json(*a.focal_normalization) : json(nullptr)},
         {"size_multiple", a.size_multiple}}},
-      {"working_resolution",
-       {{"longest_side",
-         config_.longest_side > 0 ? config_.longest_side : a.default_longest_side}}},
+      {"working_resolution", working_resolution_json(engine.resolution())},
       {"limits",
        {{"max_body_bytes", config_.max_body_bytes},
         {"max_pixels", config_.max_pixels},

@@ -175,6 +175,21 @@ TEST_F(TempDir, Stanford2d3dsPanoramasBecomePerspectiveViews) {
   EXPECT_LT(s.depth.at<float>(0, 0), 1.9f);
 }
 
+TEST_F(TempDir, GenericPrefixSelectsOneSequence) {
+  for (const char* name : {"frag1_a", "frag1_b", "frag2_a"}) {
+    write_rgb(dir_ / "rgb" / (std::string(name) + ".png"), 8, 6);
+    write_u16(dir_ / "depth" / (std::string(name) + ".png"), 8, 6, 1000, 0);
+  }
+  std::ofstream(dir_ / "intrinsics.json") << R"({"fx": 5, "fy": 5, "cx": 4, "cy": 3})";
+  EXPECT_EQ(open_dataset("generic:" + dir_.string())->size(), 3u);
+  const auto frag1 = open_dataset("generic:" + dir_.string() + "?prefix=frag1_");
+  ASSERT_EQ(frag1->size(), 2u);
+  EXPECT_EQ(frag1->get(1).name, "frag1_b");
+  EXPECT_EQ(open_dataset("generic:" + dir_.string() + "?prefix=frag2_")->size(), 1u);
+  EXPECT_THROW(open_dataset("generic:" + dir_.string() + "?prefix=frag3_"), Error);
+  EXPECT_THROW(open_dataset("generic:" + dir_.string() + "?views=2"), Error);
+}
+
 TEST_F(TempDir, ReadersRejectBadInput) {
   EXPECT_THROW(open_dataset("generic:" + (dir_ / "missing").string()), Error);
   EXPECT_THROW(open_dataset("nyu:" + dir_.string()), Error);  // no pairs
@@ -234,6 +249,16 @@ TEST(Metrics, PerfectScaledAndShiftedPredictions) {
   EXPECT_NE(eval::markdown_table(acc).find("| a |"), std::string::npos);
   p.min_depth = 10;
   EXPECT_FALSE(eval::image_metrics(gt, gt, p, m)) << "nothing in range";
+}
+
+TEST(Metrics, MedianOfValidDepthIgnoresInvalidPixelsAndTheRange) {
+  cv::Mat gt = (cv::Mat_<float>(1, 7) << 0, 1, 2, 3, 4, 50, 0);
+  eval::Protocol p;
+  p.max_depth = 10;
+  EXPECT_FLOAT_EQ(eval::median_valid_depth(gt, p), 3.f);  // of 1, 2, 3, 4
+  p.min_depth = 2.5;
+  EXPECT_FLOAT_EQ(eval::median_valid_depth(gt, p), 4.f);  // of 3, 4
+  EXPECT_EQ(eval::median_valid_depth(cv::Mat::zeros(2, 2, CV_32F), p), 0);
 }
 
 }  // namespace

@@ -109,6 +109,14 @@ TEST(Network, ResNet50MatchesReference) {
   compare_network(load_arch("resnet50"), 1, 64, 96, 77, 64);
 }
 
+TEST(Network, FastDepthEncoderUNetMatchesReference) {
+  compare_network(load_arch("fastdepth-unet"), 2, 64, 96, 90, 61);
+}
+
+TEST(Network, FastDepthMatchesReference) {
+  compare_network(load_arch("fastdepth"), 1, 96, 64, 61, 90);
+}
+
 TEST(Network, BatchNormFoldingMatchesUnfoldedReference) {
   // The stem conv followed by its batch-norm, computed unfolded, against the folded weights.
   const Architecture arch = load_arch("resnet18");

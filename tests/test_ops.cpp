@@ -191,6 +191,92 @@ TEST(Deconv4x4s2, MatchesReference) {
   }
 }
 
+TEST(Depthwise, MatchesReference) {
+  // 3x3 and 5x5, stride 1 and 2, explicit per-side padding (FastDepth's symmetric ones,
+  // MobileNetV2's (0, 0, 1, 1) for stride 2, and others), every activation, views at offsets.
+  std::mt19937 rng(77);
+  const int channels[] = {1, 5, 16, 21, 40};
+  for (int i = 0; i < 16; ++i) {
+    const int n = 1 + int(rng() % 2), c = channels[rng() % 5];
+    const int k = rng() % 2 ? 3 : 5, stride = 1 + int(rng() % 2);
+    const int h = k + int(rng() % 19), w = k + int(rng() % 23);
+    Padding pad{int(rng() % (k / 2 + 1)), int(rng() % (k / 2 + 1)), int(rng() % (k / 2 + 1)),
+                int(rng() % (k / 2 + 1))};
+    if (i == 0) pad = {0, 0, 1, 1};
+    const Activation act = static_cast<Activation>(rng() % 5);
+    std::ostringstream what;
+    what << "n=" << n << " c=" << c << " h=" << h << " w=" << w << " k=" << k
+         << " stride=" << stride << " pad=(" << pad.top << "," << pad.left << "," << pad.bottom
+         << "," << pad.right << ") act=" << activation_name(act);
+    const int oh = (h + pad.top + pad.bottom - k) / stride + 1;
+    const int ow = (w + pad.left + pad.right - k) / stride + 1;
+    const ref::Tensor in = random_tensor(rng, n, c, h, w);
+    // Values past 6 so that ReLU6 clips.
+    ConvWeights wt{random_floats(rng, size_t(c) * k * k, -3.f, 3.f), random_floats(rng, c)};
+    ref::Tensor want(n, c, oh, ow);
+    ref::depthwise_conv2d(whole(in), wt.weight.data(), wt.bias.data(), k, stride, pad, act, 0.1f,
+                          whole(want));
+    const DeviceTensor din = upload(in, Layout::kBlocked16, pad.max() + int(rng() % 2), 1, 0);
+    const DeviceTensor dout = alloc(n, c, oh, ow, Layout::kBlocked16, 1, 1, 0);
+    const PackedConv p =
+        pack_depthwise(device(), wt, c, k, stride, pad, identity_channels(c, Layout::kBlocked16));
+    enqueue_depthwise(device(), p, din, dout, act, 0.1f);
+    expect_close(download(dout, c).data, want.data, 1e-4f, 1e-4f, what.str());
+  }
+}
+
+TEST(UpsampleNearest, MatchesReferenceWithAndWithoutResidual) {
+  std::mt19937 rng(8);
+  for (int i = 0; i < 8; ++i) {
+    const int n = 1 + int(rng() % 2), c = 1 + int(rng() % 40), h = 1 + int(rng() % 15),
+              w = 1 + int(rng() % 17);
+    const bool residual = i % 2 == 1;
+    std::ostringstream what;
+    what << "n=" << n << " c=" << c << " h=" << h << " w=" << w << " residual=" << residual;
+    const ref::Tensor in = random_tensor(rng, n, c, h, w);
+    const ref::Tensor res = random_tensor(rng, n, c, 2 * h, 2 * w);
+    ref::Tensor want(n, c, 2 * h, 2 * w);
+    const ref::ConstSlice rs = whole(res);
+    ref::upsample_nearest(whole(in), residual ? &rs : nullptr, whole(want));
+    const DeviceTensor din = upload(in, Layout::kBlocked16, 1, 1, 0);
+    const DeviceTensor dres = upload(res, Layout::kBlocked16, 2, 0, 0);
+    const DeviceTensor dout = alloc(n, c, 2 * h, 2 * w, Layout::kBlocked16, 0, 1, 0);
+    enqueue_upsample_nearest(device(), din, dout, residual ? &dres : nullptr);
+    expect_close(download(dout, c).data, want.data, 1e-6f, 1e-6f, what.str());
+  }
+}
+
+TEST(DepthHeads, MatchesReference) {
+  std::mt19937 rng(21);
+  for (int i = 0; i < 6; ++i) {
+    const int n = 1 + int(rng() % 2), h = 1 + int(rng() % 19), w = 1 + int(rng() % 23);
+    std::ostringstream what;
+    what << "n=" << n << " h=" << h << " w=" << w;
+    ref::Tensor depth = random_tensor(rng, n, 1, h, w);
+    // Depths of 0.5-4.5 m, with a few pixels of no depth (the network's ReLU gave 0).
+    for (float& v : depth.data) v = v < -0.9f ? 0.f : 2.5f + 2.f * v;
+    std::vector<Intrinsics> k;
+    for (int s = 0; s < n; ++s) k.push_back({0.9 * w + s, 1.1 * w, 0.45 * w + s, 0.55 * h});
+    const std::optional<float> fn = i % 2 ? std::optional<float>(0.8f * w) : std::nullopt;
+    ref::Tensor want(n, 5, h, w);
+    ref::depth_heads(whole(depth), fn, k, whole(want));
+    std::vector<cl_float4> ks;
+    std::vector<float> scale;
+    for (const Intrinsics& ki : k) {
+      ks.push_back({{float(ki.fx), float(ki.fy), float(ki.cx), float(ki.cy)}});
+      scale.push_back(fn ? float(*fn / ki.mean_focal()) : 1.f);
+    }
+    cl::Buffer kbuf(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                    ks.size() * sizeof(cl_float4), ks.data());
+    cl::Buffer sbuf(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                    scale.size() * sizeof(float), scale.data());
+    const DeviceTensor din = upload(depth, Layout::kBlocked16, 1, 1, 0);
+    const DeviceTensor dout = alloc(n, 5, h, w, Layout::kPlain, 0);
+    enqueue_depth_heads(device(), din, kbuf, sbuf, dout);
+    expect_close(download(dout, 5).data, want.data, 1e-4f, 1e-4f, what.str());
+  }
+}
+
 TEST(MaxPool3x3s2, MatchesReference) {
   std::mt19937 rng(3);
   for (int i = 0; i < 8; ++i) {

@@ -84,6 +84,14 @@ TEST(Parity, SmallArchitectureTorchMatchesEngine) {
   expect_parity(Model::random(load_arch("small"), 4), 2, 64, 96, "small");
 }
 
+TEST(Parity, FastDepthEncoderUNetTorchMatchesEngine) {
+  expect_parity(Model::random(load_arch("fastdepth-unet"), 4), 2, 64, 96, "fastdepth-unet");
+}
+
+TEST(Parity, FastDepthTorchMatchesEngine) {
+  expect_parity(Model::random(load_arch("fastdepth"), 4), 1, 64, 96, "fastdepth");
+}
+
 TEST(Parity, ResNet50TorchMatchesEngine) {
   expect_parity(Model::random(load_arch("resnet50"), 4), 1, 64, 64, "resnet50");
 }

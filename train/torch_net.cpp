@@ -52,9 +52,53 @@ torch::Tensor activate(const torch::Tensor& x, Activation a, float slope) {
       return F::leaky_relu(x, F::LeakyReLUFuncOptions().negative_slope(slope));
     case Activation::kElu:
       return torch::elu(x);
+    case Activation::kRelu6:
+      return torch::clamp(x, 0, 6);
   }
   return x;
 }
+
+}  // namespace
+
+// ref::depth_heads in torch (networks that predict metric depth only).
+torch::Tensor depth_heads(const torch::Tensor& depth, const torch::Tensor& depth_scale,
+                          const std::vector<Intrinsics>& k) {
+  using torch::indexing::Slice;
+  const int64_t n = depth.size(0), h = depth.size(2), w = depth.size(3);
+  const auto z = depth.clamp_min(ref::kMinDepthHeadsInput) / depth_scale.view({-1, 1, 1, 1});
+  const auto fx = torch::tensor(std::vector<float>(n)), fy = fx.clone(), cx = fx.clone(),
+             cy = fx.clone();
+  for (int64_t i = 0; i < n; ++i) {
+    fx[i] = float(k[i].fx);
+    fy[i] = float(k[i].fy);
+    cx[i] = float(k[i].cx);
+    cy[i] = float(k[i].cy);
+  }
+  const auto xs = (torch::arange(w, torch::kFloat32) + 0.5).view({1, 1, 1, w});
+  const auto ys = (torch::arange(h, torch::kFloat32) + 0.5).view({1, 1, h, 1});
+  const auto X = (xs - cx.view({-1, 1, 1, 1})) / fx.view({-1, 1, 1, 1}) * z;
+  const auto Y = (ys - cy.view({-1, 1, 1, 1})) / fy.view({-1, 1, 1, 1}) * z;
+  // Clamped neighbours: replicate one pixel, then central differences.
+  const auto P =
+      F::pad(torch::cat({X, Y, z}, 1), F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReplicate));
+  const auto dx = P.index({Slice(), Slice(), Slice(1, h + 1), Slice(2, w + 2)}) -
+                  P.index({Slice(), Slice(), Slice(1, h + 1), Slice(0, w)});
+  const auto dy = P.index({Slice(), Slice(), Slice(2, h + 2), Slice(1, w + 1)}) -
+                  P.index({Slice(), Slice(), Slice(0, h), Slice(1, w + 1)});
+  auto normal = torch::cross(dy, dx, 1);
+  normal = normal / normal.norm(2, 1, true).clamp_min(1e-12);
+  const auto L = F::pad(z.log(), F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReplicate));
+  const auto gx = L.index({Slice(), Slice(), Slice(1, h + 1), Slice(2, w + 2)}) -
+                  L.index({Slice(), Slice(), Slice(1, h + 1), Slice(0, w)});
+  const auto gy = L.index({Slice(), Slice(), Slice(2, h + 2), Slice(1, w + 1)}) -
+                  L.index({Slice(), Slice(), Slice(0, h), Slice(1, w + 1)});
+  const auto valid = (depth > ref::kMinDepthHeadsInput).to(torch::kFloat32);
+  const auto conf =
+      torch::exp(-ref::kDepthHeadsEdgeSharpness * 0.5 * (gx * gx + gy * gy).sqrt()) * valid;
+  return torch::cat({valid / z, conf, normal}, 1);
+}
+
+namespace {
 
 torch::Tensor camconv_maps(const std::vector<Intrinsics>& k, int full_w, int full_h, int h, int w) {
   ref::Tensor t(int(k.size()), 6, h, w);
@@ -66,6 +110,13 @@ torch::Tensor camconv_maps(const std::vector<Intrinsics>& k, int full_w, int ful
 
 torch::Tensor TorchNet::conv(const Node& nd, const torch::Tensor& x) {
   const torch::Tensor& w = params_.at(nd.name + ".weight");
+  if (nd.kind == OpKind::kDepthwise) {
+    const Padding& p = nd.padding;
+    const auto padded = F::pad(x, F::PadFuncOptions({p.left, p.right, p.top, p.bottom}));
+    const std::vector<int64_t> stride{nd.stride, nd.stride}, zero{0, 0}, one{1, 1};
+    return torch::conv2d(padded, w, params_.at(nd.name + ".bias"), stride, zero, one,
+                         int64_t(nd.cin));
+  }
   if (nd.kind == OpKind::kDeconv)
     return torch::conv_transpose2d(x, w, params_.at(nd.name + ".bias"), 2, 1);
   if (nd.bn_name.empty())
@@ -130,6 +181,20 @@ std::vector<torch::Tensor> TorchNet::forward(const Graph& g, const torch::Tensor
       }
       case OpKind::kHeads:
         out = activate_heads(read(nd.input), nd.normals, a.inverse_depth_softplus, depth_scale);
+        break;
+      case OpKind::kDepthwise:
+        out = activate(conv(nd, read(nd.input)), nd.activation, nd.slope);
+        break;
+      case OpKind::kUpsample: {
+        const TensorDef& o = g.tensors[nd.output.tensor];
+        out = F::interpolate(
+            read(nd.input),
+            F::InterpolateFuncOptions().size(std::vector<int64_t>{o.h, o.w}).mode(torch::kNearest));
+        if (nd.residual.tensor >= 0) out = out + read(nd.residual);
+        break;
+      }
+      case OpKind::kDepthHeads:
+        out = depth_heads(read(nd.input), depth_scale, k);
         break;
     }
     seg[nd.output.tensor][nd.output.segment] = out;

@@ -40,6 +40,9 @@ class TorchNet {
 
 // Inverse depth, confidence and normals from a raw head output [n, 2|5, h, w], as the engine's
 // heads kernel computes them. depth_scale: [n] (f_n / f, or ones).
+// ref::depth_heads: metric depth (for f_n) to [inverse depth, confidence, normals].
+torch::Tensor depth_heads(const torch::Tensor& depth, const torch::Tensor& depth_scale,
+                          const std::vector<Intrinsics>& k);
 torch::Tensor activate_heads(const torch::Tensor& raw, bool normals, bool softplus,
                              const torch::Tensor& depth_scale);
 

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "data/augment.h"
 #include "engine/error.h"
@@ -103,28 +104,38 @@ void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, int step, co
 
 void load_encoder(Model& m, const std::string& path) {
   const SafetensorsFile f = read_safetensors(path);
-  int copied = 0;
+  // torchvision classifiers name their layers without a prefix (`layer1.0.conv1.weight`, `fc.*`
+  // ignored); complete depth networks (FastDepth) name them `encoder.*`, beside a `decoder.*`
+  // that is not ours.
+  auto ours = [](const std::string& name) {
+    return name.rfind("encoder.", 0) == 0 ? name : "encoder." + name;
+  };
+  std::set<std::string> given;
   for (const auto& [name, t] : f.tensors) {
-    if (name.rfind("fc.", 0) == 0 || name.find("num_batches_tracked") != std::string::npos)
+    if (name.rfind("fc.", 0) == 0 || name.rfind("decoder.", 0) == 0 ||
+        name.find("num_batches_tracked") != std::string::npos)
       continue;
-    const std::string ours = "encoder." + name;
-    const auto it = m.tensors.find(ours);
+    const auto it = m.tensors.find(ours(name));
     if (it == m.tensors.end())
       fail(ErrorKind::kInvalidModel, path + ": tensor '" + name + "' has no place in the encoder");
     if (it->second.shape != t.shape)
       fail(ErrorKind::kInvalidModel,
-           path + ": tensor '" + name + "' has the wrong shape for " + ours);
+           path + ": tensor '" + name + "' has the wrong shape for " + ours(name));
     it->second.values = t.values;
-    ++copied;
+    given.insert(ours(name));
   }
   for (const auto& [name, t] : m.tensors)
-    if (name.rfind("encoder.", 0) == 0 && !f.tensors.count(name.substr(8)))
-      fail(ErrorKind::kInvalidModel, path + ": no tensor '" + name.substr(8) + "' for the encoder");
-  if (copied == 0) fail(ErrorKind::kInvalidModel, path + ": no encoder tensors");
+    if (name.rfind("encoder.", 0) == 0 && !given.count(name))
+      fail(ErrorKind::kInvalidModel, path + ": no tensor for the encoder's '" + name + "'");
+  if (given.empty()) fail(ErrorKind::kInvalidModel, path + ": no encoder tensors");
 }
 
 TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o) {
   if (sources.empty()) fail(ErrorKind::kInvalidArgument, "no training data");
+  if (initial.arch.network != Network::kCamConvUNet)
+    fail(ErrorKind::kInvalidArgument,
+         "camdepth-train trains CAM-Conv U-Nets; '" + initial.arch.name +
+             "' predicts depth only (use its encoder with --init-encoder instead)");
   if (o.batch <= 0 || o.steps <= 0)
     fail(ErrorKind::kInvalidArgument, "batch and steps must be > 0");
   if (o.threads > 0) torch::set_num_threads(o.threads);

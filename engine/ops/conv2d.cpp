@@ -39,6 +39,16 @@ cl::Buffer upload_constant(Device& d, const std::vector<float>& v) {
                     const_cast<float*>(v.data()));
 }
 
+int set_tensor_args(cl::Kernel& k, int arg, const DeviceTensor& t) {
+  k.setArg(arg++, t.buffer);
+  k.setArg(arg++, t.total);
+  k.setArg(arg++, t.h);
+  k.setArg(arg++, t.w);
+  k.setArg(arg++, t.halo);
+  k.setArg(arg++, t.offset);
+  return arg;
+}
+
 std::vector<float> padded_bias(const ConvWeights& w, int cout) {
   std::vector<float> b(size_t((cout + 15) / 16) * 16, 0.f);
   for (int i = 0; i < cout; ++i) b[i] = w.bias[i];

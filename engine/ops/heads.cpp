@@ -1,4 +1,5 @@
 #include "engine/ops/ops.h"
+#include "engine/reference_ops.h"
 
 namespace camdepth {
 
@@ -20,6 +21,27 @@ void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_s
   k.setArg(a++, out.halo);
   k.setArg(a++, out.offset);
   d.launch(k, cl::NDRange((raw.w + 15) / 16, raw.h, raw.n));
+}
+
+void enqueue_depth_heads(Device& d, const DeviceTensor& depth, const cl::Buffer& intrinsics,
+                         const cl::Buffer& depth_scale, const DeviceTensor& out) {
+  cl::Kernel& k = d.kernel("depth_heads");
+  int a = 0;
+  k.setArg(a++, depth.buffer);
+  k.setArg(a++, depth.total);
+  k.setArg(a++, depth.h);
+  k.setArg(a++, depth.w);
+  k.setArg(a++, depth.halo);
+  k.setArg(a++, depth.offset);
+  k.setArg(a++, intrinsics);
+  k.setArg(a++, depth_scale);
+  k.setArg(a++, ref::kMinDepthHeadsInput);
+  k.setArg(a++, ref::kDepthHeadsEdgeSharpness);
+  k.setArg(a++, out.buffer);
+  k.setArg(a++, out.total);
+  k.setArg(a++, out.halo);
+  k.setArg(a++, out.offset);
+  d.launch(k, cl::NDRange(depth.w, depth.h, depth.n));
 }
 
 }  // namespace camdepth

@@ -42,6 +42,10 @@ struct PackedConv {
   int cin_blocks = 0;
   // Used lanes of the input's first and last channel blocks (16: all); see kernels/common.cl.
   int first_lanes = 16, last_lanes = 16;
+  // Depthwise (kernels/depthwise.cl): weights [block][tap][16]; explicit top/left padding
+  // (pad: the largest of the four sides, the halo it needs).
+  bool depthwise = false;
+  int pad_top = 0, pad_left = 0;
   bool part_used_edges() const { return first_lanes < 16 || last_lanes < 16; }
 };
 
@@ -80,6 +84,9 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
 // whole channel blocks.
 cl::Buffer upload_constant(Device& d, const std::vector<float>& v);
 std::vector<float> padded_bias(const ConvWeights& w, int cout);
+// A tensor's (buffer, total, h, w, halo, offset) as six kernel arguments from `arg` on; returns
+// the next argument's index.
+int set_tensor_args(cl::Kernel& k, int arg, const DeviceTensor& t);
 // Winograd's halves of the above (engine/ops/winograd.cpp).
 PackedConv pack_winograd(Device& d, PackedConv c, const ConvWeights& w,
                          const std::vector<int>& input_channels);
@@ -88,7 +95,17 @@ void enqueue_winograd(Device& d, const PackedConv& c, const DeviceTensor& in,
                       float slope, const ConvScratch& scratch);
 void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
                     Activation act, float slope);
+// input_channels: the input view's channel map; a depthwise convolution reads one segment.
+PackedConv pack_depthwise(Device& d, const ConvWeights& w, int channels, int kernel, int stride,
+                          Padding pad, const std::vector<int>& input_channels);
+void enqueue_depthwise(Device& d, const PackedConv& c, const DeviceTensor& in,
+                       const DeviceTensor& out, Activation act, float slope);
 void enqueue_maxpool(Device& d, const DeviceTensor& in, const DeviceTensor& out);
+void enqueue_upsample_nearest(Device& d, const DeviceTensor& in, const DeviceTensor& out,
+                              const DeviceTensor* residual);
+// depth: metric depth in lane 0 (blocked); intrinsics: float4 per sample of the network input.
+void enqueue_depth_heads(Device& d, const DeviceTensor& depth, const cl::Buffer& intrinsics,
+                         const cl::Buffer& depth_scale, const DeviceTensor& out);
 void enqueue_resize(Device& d, const DeviceTensor& in, const DeviceTensor& out, bool align_corners);
 // intrinsics: float4 (fx, fy, cx, cy) per sample of the network input full_w x full_h.
 // scratch: at least camconv_scratch_bytes(out) bytes for the per-axis tables.

@@ -5,17 +5,25 @@ namespace camdepth {
 void enqueue_resize(Device& d, const DeviceTensor& in, const DeviceTensor& out,
                     bool align_corners) {
   cl::Kernel& k = d.kernel("resize_bilinear");
-  int a = 0;
-  for (const DeviceTensor* t : {&in, &out}) {
-    k.setArg(a++, t->buffer);
-    k.setArg(a++, t->total);
-    k.setArg(a++, t->h);
-    k.setArg(a++, t->w);
-    k.setArg(a++, t->halo);
-    k.setArg(a++, t->offset);
-  }
+  int a = set_tensor_args(k, 0, in);
+  a = set_tensor_args(k, a, out);
   k.setArg(a++, out.span);
   k.setArg(a++, align_corners ? 1 : 0);
+  d.launch(k, cl::NDRange(out.w, out.h, size_t(out.n) * out.span));
+}
+
+void enqueue_upsample_nearest(Device& d, const DeviceTensor& in, const DeviceTensor& out,
+                              const DeviceTensor* residual) {
+  cl::Kernel& k = d.kernel("upsample_nearest");
+  int a = set_tensor_args(k, 0, in);
+  a = set_tensor_args(k, a, out);
+  const DeviceTensor& res = residual ? *residual : out;  // any buffer when there is none
+  k.setArg(a++, res.buffer);
+  k.setArg(a++, res.total);
+  k.setArg(a++, res.halo);
+  k.setArg(a++, res.offset);
+  k.setArg(a++, residual ? 1 : 0);
+  k.setArg(a++, out.span);
   d.launch(k, cl::NDRange(out.w, out.h, size_t(out.n) * out.span));
 }
 

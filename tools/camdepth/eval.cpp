@@ -1,6 +1,7 @@
 // camdepth eval: a model through the engine over data sets, with the usual depth metrics.
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "data/sample.h"
 #include "engine/engine.h"
@@ -11,7 +12,7 @@ namespace camdepth::cli {
 
 int eval(const Args& a) {
   a.only({"model", "data", "preset", "min-depth", "max-depth", "crop", "limit", "device",
-          "longest-side", "json", "markdown", "cache-dir"});
+          "longest-side", "json", "markdown", "cache-dir", "constant-depth"});
   if (!a.positional.empty()) throw UsageError("eval takes no positional arguments");
   eval::Protocol p = eval::preset(a.get("preset", "none"));
   if (a.has("min-depth")) p.min_depth = a.number("min-depth");
@@ -30,6 +31,8 @@ int eval(const Args& a) {
       throw UsageError("--crop is none, eigen or garg");
   }
   const size_t limit = a.has("limit") ? size_t(a.number("limit")) : SIZE_MAX;
+  const double constant = a.has("constant-depth") ? a.number("constant-depth") : 2.5;
+  if (!(constant > 0)) throw UsageError("--constant-depth must be > 0");
   EngineOptions opt;
   opt.device = a.get("device");
   opt.cache_dir = a.get("cache-dir");
@@ -37,6 +40,9 @@ int eval(const Args& a) {
   const auto engine = Engine::create(a.need("model"), opt);
   const auto ds = data::open_dataset(a.need("data"));
   eval::Accumulator acc;
+  // The floors a model has to beat: one depth for every pixel of every image, and the true
+  // median depth of each image for all its pixels (an oracle of the image's scale).
+  eval::Accumulator constant_floor, median_oracle;
   nlohmann::json per_image = nlohmann::json::array();  // for paired comparisons of models
   const size_t n = std::min(limit, ds->size());
   for (size_t i = 0; i < n; ++i) {
@@ -48,6 +54,12 @@ int eval(const Args& a) {
     eval::Metrics m;
     if (eval::image_metrics(depth, s.depth, p, m)) {
       acc.add(s.camera, m);
+      eval::Metrics floor;
+      eval::image_metrics(cv::Mat(s.depth.size(), CV_32F, cv::Scalar(constant)), s.depth, p, floor);
+      constant_floor.add(s.camera, floor);
+      const double median = eval::median_valid_depth(s.depth, p);
+      eval::image_metrics(cv::Mat(s.depth.size(), CV_32F, cv::Scalar(median)), s.depth, p, floor);
+      median_oracle.add(s.camera, floor);
       nlohmann::json one = eval::to_json(m);
       one.erase("images");
       one["name"] = s.name;
@@ -68,7 +80,21 @@ int eval(const Args& a) {
                       {"images", per_image}};
   for (const auto& [g, s] : acc.groups())
     j["cameras"][g] = eval::to_json(eval::Accumulator::mean(s));
-  const std::string md = eval::markdown_table(acc);
+  std::ostringstream constant_text;
+  constant_text << "constant " << constant << " m";
+  const std::string constant_name = constant_text.str();
+  for (const auto& [name, floor] : {std::pair{constant_name, &constant_floor},
+                                    std::pair{std::string("median oracle"), &median_oracle}}) {
+    nlohmann::json f = {{"name", name}, {"overall", eval::to_json(floor->overall())}};
+    for (const auto& [g, s] : floor->groups())
+      f["cameras"][g] = eval::to_json(eval::Accumulator::mean(s));
+    j["floors"].push_back(f);
+  }
+  const std::string md = eval::markdown_table(acc) + "\nFloors: " + constant_name +
+                         " everywhere, and each image's true median depth everywhere (an oracle "
+                         "of its scale).\n\n" +
+                         eval::markdown_table(constant_floor, constant_name) + "\n" +
+                         eval::markdown_table(median_oracle, "median oracle");
   std::cout << md;
   if (a.has("json")) std::ofstream(a.get("json")) << j.dump(2) << "\n";
   if (a.has("markdown")) std::ofstream(a.get("markdown")) << md;

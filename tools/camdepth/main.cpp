@@ -32,6 +32,8 @@ const char* kUsage = R"(usage:
                    [--model M] [--device D] [--format exr|png] [--longest-side N]
                    [--size WxH] [--cache-dir DIR] [--outputs NAME,...]
   camdepth model init --arch ARCH.json --seed N --out M.safetensors [--f16]
+  camdepth model import WEIGHTS.safetensors --arch ARCH.json --out M.safetensors [--id ID]
+                       [--version V] [--f16]
   camdepth model info M.safetensors [--size WxH]
   camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
                  [--f MIN,MAX | --hfov MIN,MAX] [--pp JITTER] [--spp N] [--threads N]
@@ -131,6 +133,22 @@ int model_init(const Args& a) {
   return 0;
 }
 
+// Weights from elsewhere (FastDepth, with the names models/arch/fastdepth.json gives its
+// layers) wrapped with an architecture into a camdepth model file.
+int model_import(const Args& a) {
+  a.only({"arch", "out", "id", "version"});
+  if (a.positional.size() != 1) throw UsageError("model import takes one weight file");
+  const std::string in = a.positional[0];
+  const Architecture arch = Architecture::from_json(read_json_file(a.need("arch")));
+  Model m = Model::with_weights(arch, read_safetensors(in).tensors, in);
+  m.id = a.get("id", arch.name);
+  m.version = a.get("version", "imported");
+  m.save(a.need("out"), a.flag("f16"));
+  std::cout << "wrote " << a.need("out") << ": " << m.id << " (" << arch.name << "), "
+            << m.parameter_count() << " parameters from " << in << "\n";
+  return 0;
+}
+
 int model_info(const Args& a) {
   a.only({"size"});
   if (a.positional.size() != 1) throw UsageError("model info takes one model file");
@@ -161,6 +179,8 @@ int run(int argc, char** argv) {
   if (cmd == "compare") return compare(Args(argc, argv, 2, {}));
   if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "init")
     return model_init(Args(argc, argv, 3, {"f16"}));
+  if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "import")
+    return model_import(Args(argc, argv, 3, {"f16"}));
   if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "info")
     return model_info(Args(argc, argv, 3, {}));
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {

@@ -1,0 +1,57 @@
+#include "engine/error.h"
+#include "engine/ops/ops.h"
+
+namespace camdepth {
+
+PackedConv pack_depthwise(Device& d, const ConvWeights& w, int channels, int kernel, int stride,
+                          Padding pad, const std::vector<int>& input_channels) {
+  if (input_channels.size() % 16 != 0)
+    fail(ErrorKind::kInvalidArgument, "depthwise convolution needs a blocked input");
+  PackedConv c;
+  c.depthwise = true;
+  c.cin = c.cout = channels;
+  c.kernel = kernel;
+  c.stride = stride;
+  c.pad = pad.max();
+  c.pad_top = pad.top;
+  c.pad_left = pad.left;
+  // Channel i of the output is channel i of the input: one filter per physical lane.
+  const int taps = kernel * kernel;
+  const size_t phys = input_channels.size();
+  std::vector<float> packed(phys * taps, 0.f), bias(phys, 0.f);
+  for (size_t p = 0; p < phys; ++p) {
+    const int ch = input_channels[p];
+    if (ch < 0) continue;
+    if (ch != static_cast<int>(p))
+      fail(ErrorKind::kInvalidArgument, "depthwise convolution reads one segment from lane 0");
+    bias[p] = w.bias[ch];
+    for (int t = 0; t < taps; ++t)
+      packed[(p / 16 * taps + t) * 16 + p % 16] = w.weight[ch * taps + t];
+  }
+  c.weights = upload_constant(d, packed);
+  c.bias = upload_constant(d, bias);
+  return c;
+}
+
+void enqueue_depthwise(Device& d, const PackedConv& c, const DeviceTensor& in,
+                       const DeviceTensor& out, Activation act, float slope) {
+  if (in.halo < c.pad)
+    fail(ErrorKind::kDevice, "depthwise input needs a halo of " + std::to_string(c.pad));
+  cl::Kernel& k = d.kernel("depthwise_conv");
+  int a = set_tensor_args(k, 0, in);
+  k.setArg(a++, c.weights);
+  k.setArg(a++, c.bias);
+  a = set_tensor_args(k, a, out);
+  k.setArg(a++, out.span);
+  k.setArg(a++, c.kernel);
+  k.setArg(a++, c.stride);
+  k.setArg(a++, c.pad_top);
+  k.setArg(a++, c.pad_left);
+  k.setArg(a++, static_cast<int>(act));
+  k.setArg(a++, slope);
+  constexpr int kPixelsPerItem = 4;  // DW_PIX in kernels/depthwise.cl
+  d.launch(k, cl::NDRange((out.w + kPixelsPerItem - 1) / kPixelsPerItem, out.h,
+                          size_t(out.n) * out.span));
+}
+
+}  // namespace camdepth
