@@ -192,13 +192,14 @@ TEST(Deconv4x4s2, MatchesReference) {
 }
 
 TEST(Depthwise, MatchesReference) {
-  // 3x3 and 5x5, stride 1 and 2, explicit per-side padding (FastDepth's symmetric ones,
-  // MobileNetV2's (0, 0, 1, 1) for stride 2, and others), every activation, views at offsets.
+  // 3x3 and 5x5, stride 1 and 2 (kernels compiled for their shape), one 7x7 (the run-time
+  // kernel), explicit per-side padding (FastDepth's symmetric ones, MobileNetV2's (0, 0, 1, 1)
+  // for stride 2, and others), every activation, views at offsets.
   std::mt19937 rng(77);
   const int channels[] = {1, 5, 16, 21, 40};
   for (int i = 0; i < 16; ++i) {
     const int n = 1 + int(rng() % 2), c = channels[rng() % 5];
-    const int k = rng() % 2 ? 3 : 5, stride = 1 + int(rng() % 2);
+    const int k = i == 1 ? 7 : rng() % 2 ? 3 : 5, stride = 1 + int(rng() % 2);
     const int h = k + int(rng() % 19), w = k + int(rng() % 23);
     Padding pad{int(rng() % (k / 2 + 1)), int(rng() % (k / 2 + 1)), int(rng() % (k / 2 + 1)),
                 int(rng() % (k / 2 + 1))};

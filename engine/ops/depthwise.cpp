@@ -37,7 +37,10 @@ void enqueue_depthwise(Device& d, const PackedConv& c, const DeviceTensor& in,
                        const DeviceTensor& out, Activation act, float slope) {
   if (in.halo < c.pad)
     fail(ErrorKind::kDevice, "depthwise input needs a halo of " + std::to_string(c.pad));
-  cl::Kernel& k = d.kernel("depthwise_conv");
+  const bool compiled_shape = (c.kernel == 3 || c.kernel == 5) && c.stride <= 2;
+  cl::Kernel& k = d.kernel(compiled_shape ? "depthwise_conv_k" + std::to_string(c.kernel) + "s" +
+                                                std::to_string(c.stride)
+                                          : std::string("depthwise_conv"));
   int a = set_tensor_args(k, 0, in);
   k.setArg(a++, c.weights);
   k.setArg(a++, c.bias);
@@ -49,7 +52,7 @@ void enqueue_depthwise(Device& d, const PackedConv& c, const DeviceTensor& in,
   k.setArg(a++, c.pad_left);
   k.setArg(a++, static_cast<int>(act));
   k.setArg(a++, slope);
-  constexpr int kPixelsPerItem = 4;  // DW_PIX in kernels/depthwise.cl
+  constexpr int kPixelsPerItem = 8;  // DW_PIX in kernels/depthwise.cl
   d.launch(k, cl::NDRange((out.w + kPixelsPerItem - 1) / kPixelsPerItem, out.h,
                           size_t(out.n) * out.span));
 }
