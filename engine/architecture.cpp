@@ -114,8 +114,6 @@ int count_levels(const EncoderSpec& e) {
   if (e.type == EncoderType::kMobileNetV1) {
     int level = 1;
     for (const auto& b : e.blocks) level += b.stride == 2;
-    if (e.blocks.back().stride == 2 || e.blocks.front().stride == 2)
-      bad("every level needs a block of stride 1 after its down-sampling");
     return level;
   }
   int level = 1;
@@ -181,8 +179,6 @@ FastDepthDecoderSpec parse_fastdepth_decoder(const json& d, const EncoderSpec& e
 void parse_output_scaling(const json& j, Architecture& a);
 
 }  // namespace
-
-int Architecture::encoder_levels() const { return count_levels(encoder); }
 
 const char* activation_name(Activation a) {
   switch (a) {

@@ -93,7 +93,6 @@ struct Architecture {
 
   // Prediction levels; a FastDepth network has one, at the input resolution (level 0).
   int levels() const { return static_cast<int>(predictions.size()); }
-  int encoder_levels() const;                              // resolution halvings of the encoder
   static Architecture from_json(const nlohmann::json& j);  // validates, throws kInvalidModel
   nlohmann::json to_json() const;
 };

@@ -11,6 +11,19 @@ run(0 ${CAMDEPTH} model info ${model} --size 640x480)
 if(NOT last_output MATCHES "FLOPs")
   message(FATAL_ERROR "model info printed no FLOPs:\n${last_output}")
 endif()
+# Importing weights: those of a model file under its own architecture, and refused (exit 3,
+# naming the tensor) under another.
+run(0 ${CAMDEPTH} model import ${model} --arch ${SOURCE_DIR}/models/arch/small.json
+    --out ${WORK_DIR}/imported.safetensors --id imported)
+run(0 ${CAMDEPTH} model info ${WORK_DIR}/imported.safetensors)
+if(NOT last_output MATCHES "imported")
+  message(FATAL_ERROR "the imported model lost its id:\n${last_output}")
+endif()
+run(3 ${CAMDEPTH} model import ${model} --arch ${SOURCE_DIR}/models/arch/fastdepth.json
+    --out ${WORK_DIR}/wrong.safetensors)
+if(NOT last_output MATCHES "encoder.0.conv.weight")
+  message(FATAL_ERROR "a wrong import names no tensor:\n${last_output}")
+endif()
 run(0 ${CAMDEPTH} devices)
 
 set(image ${SOURCE_DIR}/tools/data/sample.png)

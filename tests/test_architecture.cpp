@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 
 #include "engine/error.h"
 #include "engine/graph.h"
@@ -34,7 +35,8 @@ TEST(Architecture, ResNetEncodersHaveTorchvisionSizes) {
 }
 
 TEST(Architecture, RoundTripsThroughJson) {
-  for (const char* n : {"small", "resnet18", "resnet34", "resnet50"}) {
+  for (const char* n :
+       {"small", "resnet18", "resnet34", "resnet50", "fastdepth-unet", "fastdepth"}) {
     const Architecture a = Architecture::from_json(load(n));
     EXPECT_EQ(Architecture::from_json(a.to_json()).to_json(), a.to_json()) << n;
   }
@@ -88,6 +90,58 @@ TEST(Architecture, RejectsBadDescriptions) {
   };
   for (const Case& c : cases) {
     nlohmann::json j = load("small");
+    c.edit(j);
+    try {
+      Architecture::from_json(j);
+      ADD_FAILURE() << "accepted " << j.dump();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInvalidModel);
+      EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Architecture, FastDepthHasTheDocumentedLayers) {
+  // fastdepth_nyu.md: 76 tensors, 1,352,225 parameters, a 1x224x224 depth output.
+  const Architecture a = Architecture::from_json(load("fastdepth"));
+  EXPECT_EQ(parameter_specs(a).size(), 76u);
+  EXPECT_EQ(params(a, ""), 1352225);
+  const Graph g = build_graph(a, 1, 224, 224);
+  EXPECT_EQ(g.tensors[g.depth_output].w, 224);
+  EXPECT_EQ(g.depth_output, g.normals_output);
+  EXPECT_EQ(a.default_width, 224);
+  // The U-Net on the same encoder takes exactly FastDepth's encoder tensors.
+  const Architecture u = Architecture::from_json(load("fastdepth-unet"));
+  std::set<std::string> encoder;
+  for (const ParamSpec& s : parameter_specs(u))
+    if (s.name.rfind("encoder.", 0) == 0) encoder.insert(s.name);
+  std::set<std::string> fastdepth_encoder;
+  for (const ParamSpec& s : parameter_specs(a))
+    if (s.name.rfind("encoder.", 0) == 0) fastdepth_encoder.insert(s.name);
+  EXPECT_EQ(encoder, fastdepth_encoder);
+}
+
+TEST(Architecture, RejectsBadFastDepthDescriptions) {
+  struct Case {
+    std::function<void(nlohmann::json&)> edit;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {[](auto& j) { j["network"] = "transformer"; }, "transformer"},
+      {[](auto& j) { j["encoder"]["type"] = "mobilenet_v9"; }, "mobilenet_v9"},
+      {[](auto& j) { j["encoder"]["blocks"][1]["stride"] = 4; }, "stride"},
+      {[](auto& j) { j["encoder"]["activation"] = "swish"; }, "swish"},
+      {[](auto& j) { j["decoder"]["additive_skips"] = {4}; }, "additive skip of level 4"},
+      {[](auto& j) { j["decoder"]["additive_skips"] = {0}; }, "level 0"},
+      {[](auto& j) { j["decoder"]["kernel"] = 4; }, "odd"},
+      {[](auto& j) { j["camconv"] = true; }, "CAM-Convs"},
+      {[](auto& j) {
+         j["default_size"] = {224, 100};
+       },
+       "default_size"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = load("fastdepth");
     c.edit(j);
     try {
       Architecture::from_json(j);

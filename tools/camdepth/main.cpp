@@ -40,7 +40,7 @@ const char* kUsage = R"(usage:
                  [--panorama WIDTH] [--depth-exr] [--no-depth-png]
   camdepth eval --model M --data KIND:PATH [--preset nyu|kitti|none] [--min-depth A]
                 [--max-depth B] [--crop none|eigen|garg] [--limit N] [--device D]
-                [--longest-side N] [--json F] [--markdown F]
+                [--longest-side N] [--constant-depth M] [--json F] [--markdown F]
   camdepth consistency --model M --data KIND:PATH [--limit N] [--min-depth A] [--max-depth B]
                        [--device D] [--json F] [--markdown F]
   camdepth compare INVERSE_DEPTH.exr --reference DISPARITY.png
