@@ -29,6 +29,7 @@ if(TARGET camdepth_train)
   add_test(NAME experiments_tiny
            COMMAND ${CMAKE_COMMAND} -DBIN_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/experiments
+                   -DSANITIZED=${CAMDEPTH_SANITIZE}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/experiments_test.cmake)
   set_tests_properties(experiments_tiny PROPERTIES TIMEOUT 1200)
 endif()

@@ -43,7 +43,13 @@ foreach(f final.safetensors test.json consistency.json)
   endif()
 endforeach()
 
-# The real-camera recipe and table, where the shared pretrained files and real frames are.
+# The real-camera recipe and table, where the shared pretrained files and real frames are; in
+# the Release build only (the sanitizer build runs the same engine paths in its unit tests, and
+# these scripts would add minutes to it).
+if(SANITIZED)
+  message(STATUS "skipped the real-camera experiments in the sanitizer build")
+  return()
+endif()
 if(DEFINED ENV{CAMDEPTH_SHARED_DIR})
   set(shared $ENV{CAMDEPTH_SHARED_DIR})
 else()
