@@ -27,6 +27,26 @@ int64_t params(const Architecture& a, const std::string& prefix) {
   return total;
 }
 
+// An edit of a shipped description that must be refused, with a message holding `needle`.
+struct BadEdit {
+  std::function<void(nlohmann::json&)> edit;
+  std::string needle;
+};
+
+void expect_rejected(const std::string& base, const std::vector<BadEdit>& cases) {
+  for (const BadEdit& c : cases) {
+    nlohmann::json j = load(base);
+    c.edit(j);
+    try {
+      Architecture::from_json(j);
+      ADD_FAILURE() << "accepted " << j.dump();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInvalidModel);
+      EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Architecture, ResNetEncodersHaveTorchvisionSizes) {
   // torchvision's resnet18/34/50 without the classifier (fc: 513000 / 2049000 parameters).
   EXPECT_EQ(params(Architecture::from_json(load("resnet18")), "encoder."), 11689512 - 513000);
@@ -59,11 +79,7 @@ TEST(Architecture, GraphHasFiveLevelsAndCamConvsOnEverySkip) {
 }
 
 TEST(Architecture, RejectsBadDescriptions) {
-  struct Case {
-    std::function<void(nlohmann::json&)> edit;
-    std::string needle;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<BadEdit> cases = {
       {[](auto& j) { j.erase("encoder"); }, "encoder"},
       {[](auto& j) { j["encoder"]["block"] = "dense"; }, "dense"},
       {[](auto& j) { j["encoder"]["stages"][0]["width"] = -3; }, "width"},
@@ -88,17 +104,7 @@ TEST(Architecture, RejectsBadDescriptions) {
        "std"},
       {[](auto& j) { j["default_longest_side"] = "big"; }, "default_longest_side"},
   };
-  for (const Case& c : cases) {
-    nlohmann::json j = load("small");
-    c.edit(j);
-    try {
-      Architecture::from_json(j);
-      ADD_FAILURE() << "accepted " << j.dump();
-    } catch (const Error& e) {
-      EXPECT_EQ(e.kind(), ErrorKind::kInvalidModel);
-      EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos) << e.what();
-    }
-  }
+  expect_rejected("small", cases);
 }
 
 TEST(Architecture, FastDepthHasTheDocumentedLayers) {
@@ -122,11 +128,7 @@ TEST(Architecture, FastDepthHasTheDocumentedLayers) {
 }
 
 TEST(Architecture, RejectsBadFastDepthDescriptions) {
-  struct Case {
-    std::function<void(nlohmann::json&)> edit;
-    std::string needle;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<BadEdit> cases = {
       {[](auto& j) { j["network"] = "transformer"; }, "transformer"},
       {[](auto& j) { j["encoder"]["type"] = "mobilenet_v9"; }, "mobilenet_v9"},
       {[](auto& j) { j["encoder"]["blocks"][1]["stride"] = 4; }, "stride"},
@@ -140,17 +142,7 @@ TEST(Architecture, RejectsBadFastDepthDescriptions) {
        },
        "default_size"},
   };
-  for (const Case& c : cases) {
-    nlohmann::json j = load("fastdepth");
-    c.edit(j);
-    try {
-      Architecture::from_json(j);
-      ADD_FAILURE() << "accepted " << j.dump();
-    } catch (const Error& e) {
-      EXPECT_EQ(e.kind(), ErrorKind::kInvalidModel);
-      EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos) << e.what();
-    }
-  }
+  expect_rejected("fastdepth", cases);
 }
 
 TEST(Architecture, GraphRejectsSizesOffTheMultiple) {

@@ -6,13 +6,7 @@ namespace camdepth {
 void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale, bool softplus,
                    bool normals, const DeviceTensor& out) {
   cl::Kernel& k = d.kernel("prediction_heads");
-  int a = 0;
-  k.setArg(a++, raw.buffer);
-  k.setArg(a++, raw.total);
-  k.setArg(a++, raw.h);
-  k.setArg(a++, raw.w);
-  k.setArg(a++, raw.halo);
-  k.setArg(a++, raw.offset);
+  int a = set_tensor_args(k, 0, raw);
   k.setArg(a++, depth_scale);
   k.setArg(a++, softplus ? 1 : 0);
   k.setArg(a++, normals ? 1 : 0);
@@ -26,13 +20,7 @@ void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_s
 void enqueue_depth_heads(Device& d, const DeviceTensor& depth, const cl::Buffer& intrinsics,
                          const cl::Buffer& depth_scale, const DeviceTensor& out) {
   cl::Kernel& k = d.kernel("depth_heads");
-  int a = 0;
-  k.setArg(a++, depth.buffer);
-  k.setArg(a++, depth.total);
-  k.setArg(a++, depth.h);
-  k.setArg(a++, depth.w);
-  k.setArg(a++, depth.halo);
-  k.setArg(a++, depth.offset);
+  int a = set_tensor_args(k, 0, depth);
   k.setArg(a++, intrinsics);
   k.setArg(a++, depth_scale);
   k.setArg(a++, ref::kMinDepthHeadsInput);
