@@ -138,7 +138,7 @@ class TunedRunner : public TorchRunner {
     TorchConv c;
     c.weight = torch::from_blob(const_cast<float*>(cw.weight.data()), shape).clone();
     c.bias = torch::from_blob(const_cast<float*>(cw.bias.data()), {node->cout}).clone();
-    int pad = node->pad, stride = node->stride;
+    int pad = node->padding.symmetric() ? node->pad : 0, stride = node->stride;
     if (node->kind == OpKind::kDeconv) {
       std::tie(c.weight, c.bias) = phase_weights(c.weight, c.bias);
       pad = stride = 1;
@@ -195,14 +195,14 @@ class TunedRunner : public TorchRunner {
     return torch::pixel_shuffle(dense(y), 2);
   }
 
-  // Depthwise convolutions run grouped; with unequal sides their padding is explicit.
+  // Depthwise convolutions run grouped; with unequal sides the padding is explicit.
   torch::Tensor conv(const Node& nd, torch::Tensor x) const {
     const TorchConv& c = convs_.at(nd.name);
     const bool depthwise = nd.kind == OpKind::kDepthwise;
     const int64_t groups = depthwise ? nd.cin : 1;
     const Padding& p = nd.padding;
     int64_t pad = nd.pad;
-    if (depthwise && (p.top != p.bottom || p.left != p.right || p.top != p.left)) {
+    if (!p.symmetric()) {
       x = compute(F::pad(dense(x), F::PadFuncOptions({p.left, p.right, p.top, p.bottom})));
       pad = 0;
     }

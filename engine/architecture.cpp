@@ -51,9 +51,9 @@ std::vector<int> int_list(const json& j, const char* key, size_t expected) {
   return out;
 }
 
-EncoderSpec parse_mobilenet_v1(const json& j) {
+EncoderSpec parse_mobilenet(const json& j, EncoderType type) {
   EncoderSpec e;
-  e.type = EncoderType::kMobileNetV1;
+  e.type = type;
   const json stem = j.value("stem", json::object());
   e.stem.channels = positive(stem, "channels", 32);
   e.stem.kernel = 3;
@@ -66,16 +66,21 @@ EncoderSpec parse_mobilenet_v1(const json& j) {
     spec.width = positive(b, "width", 64);
     spec.stride = positive(b, "stride", 1);
     if (spec.stride > 2) bad("block strides must be 1 or 2");
+    if (type == EncoderType::kMobileNetV2) spec.expansion = positive(b, "expansion", 6);
     e.blocks.push_back(spec);
   }
+  if (type == EncoderType::kMobileNetV2 && j.contains("head_channels"))
+    e.head_channels = positive(j, "head_channels", 0);
   return e;
 }
 
 EncoderSpec parse_encoder(const json& j) {
   if (!j.is_object()) bad("'encoder' must be an object");
   const std::string type = value_or<std::string>(j, "type", "resnet");
-  if (type == "mobilenet_v1") return parse_mobilenet_v1(j);
-  if (type != "resnet") bad("unknown encoder type '" + type + "' (resnet, mobilenet_v1)");
+  if (type == "mobilenet_v1") return parse_mobilenet(j, EncoderType::kMobileNetV1);
+  if (type == "mobilenet_v2") return parse_mobilenet(j, EncoderType::kMobileNetV2);
+  if (type != "resnet")
+    bad("unknown encoder type '" + type + "' (resnet, mobilenet_v1, mobilenet_v2)");
   EncoderSpec e;
   const json stem = j.value("stem", json::object());
   e.stem.channels = positive(stem, "channels", 64);
@@ -111,7 +116,7 @@ EncoderSpec parse_encoder(const json& j) {
 // Levels: level k has resolution 1/2^k. The stem gives level 1, the max-pool level 2, and
 // each stride-2 stage one more. Every level needs a feature map to serve as its skip.
 int count_levels(const EncoderSpec& e) {
-  if (e.type == EncoderType::kMobileNetV1) {
+  if (is_mobilenet(e)) {
     int level = 1;
     for (const auto& b : e.blocks) level += b.stride == 2;
     return level;
@@ -136,11 +141,12 @@ int count_levels(const EncoderSpec& e) {
 // Channels of the encoder's skip feature on each level, finest (1/2) first.
 std::vector<int> skip_channels(const EncoderSpec& e) {
   std::vector<int> out{e.stem.channels};
-  if (e.type == EncoderType::kMobileNetV1) {
+  if (is_mobilenet(e)) {
     for (const auto& b : e.blocks) {
       if (b.stride == 2) out.push_back(0);
       out.back() = b.width;
     }
+    if (e.head_channels > 0) out.back() = e.head_channels;
     return out;
   }
   const int expansion = e.block == BlockType::kBottleneck ? e.expansion : 1;
@@ -298,13 +304,19 @@ void parse_output_scaling(const json& j, Architecture& a) {
 namespace {
 
 json encoder_json(const EncoderSpec& e) {
-  if (e.type == EncoderType::kMobileNetV1) {
+  if (is_mobilenet(e)) {
+    const bool v2 = e.type == EncoderType::kMobileNetV2;
     json blocks = json::array();
-    for (const auto& b : e.blocks) blocks.push_back({{"width", b.width}, {"stride", b.stride}});
-    return {{"type", "mobilenet_v1"},
-            {"stem", {{"channels", e.stem.channels}}},
-            {"activation", activation_name(e.activation)},
-            {"blocks", blocks}};
+    for (const auto& b : e.blocks) {
+      blocks.push_back({{"width", b.width}, {"stride", b.stride}});
+      if (v2) blocks.back()["expansion"] = b.expansion;
+    }
+    json out = {{"type", v2 ? "mobilenet_v2" : "mobilenet_v1"},
+                {"stem", {{"channels", e.stem.channels}}},
+                {"activation", activation_name(e.activation)},
+                {"blocks", blocks}};
+    if (v2 && e.head_channels > 0) out["head_channels"] = e.head_channels;
+    return out;
   }
   json stages = json::array();
   for (const auto& s : e.stages)

@@ -13,8 +13,12 @@ enum class Activation { kNone = 0, kRelu = 1, kLeakyRelu = 2, kElu = 3, kRelu6 =
 enum class BlockType { kBasic, kBottleneck };
 // resnet: torchvision's ResNet (stem, stages of blocks). mobilenet_v1: a 3x3 stride-2 stem
 // convolution, then depthwise 3x3 + pointwise 1x1 pairs (MobileNetV1 and FastDepth's pruned
-// encoder, with their names `encoder.0.conv`, `encoder.N.dw`, `encoder.N.pw`).
-enum class EncoderType { kResNet, kMobileNetV1 };
+// encoder, with their names `encoder.0.conv`, `encoder.N.dw`, `encoder.N.pw`). mobilenet_v2:
+// inverted residuals (1x1 expansion, depthwise 3x3, linear 1x1 projection, the block's input
+// added where the shape allows) with TensorFlow's SAME padding, named as the ImageNet file
+// (`encoder.features.N.expand|dw|project`, the stem `encoder.features.0.conv`, the last 1x1
+// `encoder.features.<blocks + 1>.conv`).
+enum class EncoderType { kResNet, kMobileNetV1, kMobileNetV2 };
 // camconv_unet: the paper's U-Net (predictions on every level). fastdepth: FastDepth's
 // NNConv5 decoder (5x5 depthwise + pointwise per level, nearest x2 upsampling, additive
 // skips) ending in one metric depth map at the input resolution.
@@ -34,21 +38,27 @@ struct StageSpec {
   int stride = 1;
 };
 
-struct DepthwiseBlockSpec {  // mobilenet_v1: depthwise 3x3 (stride) + pointwise 1x1 (width)
+struct DepthwiseBlockSpec {  // depthwise 3x3 (stride) + pointwise 1x1 (width)
   int width = 64;
   int stride = 1;
+  int expansion = 1;  // mobilenet_v2: the 1x1 before widens by this (1: no expansion conv)
 };
 
 struct EncoderSpec {
   EncoderType type = EncoderType::kResNet;
   StemSpec stem;
-  std::vector<DepthwiseBlockSpec> blocks;     // mobilenet_v1
-  Activation activation = Activation::kRelu;  // mobilenet_v1: ReLU6 in FastDepth
+  std::vector<DepthwiseBlockSpec> blocks;     // mobilenet_v1, mobilenet_v2
+  Activation activation = Activation::kRelu;  // mobilenet: ReLU6 in FastDepth and MobileNetV2
+  int head_channels = 0;                      // mobilenet_v2: the last 1x1 (1280); 0: none
   BlockType block = BlockType::kBasic;
   int expansion = 4;  // bottleneck only
   std::vector<StageSpec> stages;
   float bn_eps = 1e-5f;
 };
+
+inline bool is_mobilenet(const EncoderSpec& e) {
+  return e.type == EncoderType::kMobileNetV1 || e.type == EncoderType::kMobileNetV2;
+}
 
 struct LevelPrediction {
   bool normals = false;  // inverse depth and confidence are always predicted

@@ -36,7 +36,8 @@ PackedWeights pack_weights(Device& d, const Graph& g,
     const std::vector<int> map = physical_channels(g, nd.input);
     const bool plain = g.tensors[nd.input.tensor].layout == Layout::kPlain;
     if (nd.kind == OpKind::kConv) {
-      packed[nd.name] = pack_conv(d, it->second, nd.cin, nd.cout, nd.kernel, nd.stride, plain, map);
+      packed[nd.name] = pack_conv(d, it->second, nd.cin, nd.cout, nd.kernel, nd.stride, plain, map,
+                                  nd.padding.top);
     } else if (nd.kind == OpKind::kDeconv) {
       packed[nd.name] = pack_deconv(d, it->second, nd.cin, nd.cout, map);
     } else {

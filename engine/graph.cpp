@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <optional>
 
 #include "engine/error.h"
 
@@ -45,8 +46,10 @@ class Builder {
   }
   const TensorDef& def(int t) const { return g_.tensors[t]; }
 
+  // Symmetric "same" padding unless `pad` says otherwise (TensorFlow's SAME at stride 2 pads
+  // only the bottom and right); the kernels take one top/left offset, so top == left.
   int conv(const std::string& name, const std::string& bn, int input, View out, int cout, int k,
-           int stride, Activation act, int residual = -1) {
+           int stride, Activation act, int residual = -1, std::optional<Padding> pad = {}) {
     Node nd;
     nd.kind = OpKind::kConv;
     nd.name = name;
@@ -58,19 +61,23 @@ class Builder {
     nd.cout = cout;
     nd.kernel = k;
     nd.stride = stride;
-    nd.pad = k / 2;
+    nd.padding = pad.value_or(Padding{k / 2, k / 2, k / 2, k / 2});
+    if (nd.padding.top != nd.padding.left)
+      fail(ErrorKind::kInvalidModel, name + ": a convolution pads its top and left alike");
+    nd.pad = nd.padding.max();
     nd.activation = act;
     nd.slope = g_.arch.decoder.leaky_slope;
     return add(nd);
   }
   // Convenience: a conv into a fresh single-segment tensor.
   int conv_new(const std::string& name, const std::string& bn, int input, int cout, int k,
-               int stride, Activation act, int residual = -1) {
+               int stride, Activation act, int residual = -1, std::optional<Padding> pad = {}) {
     const TensorDef& in = def(input);
-    const int oh = (in.h + 2 * (k / 2) - k) / stride + 1;
-    const int ow = (in.w + 2 * (k / 2) - k) / stride + 1;
+    const Padding p = pad.value_or(Padding{k / 2, k / 2, k / 2, k / 2});
+    const int oh = (in.h + p.top + p.bottom - k) / stride + 1;
+    const int ow = (in.w + p.left + p.right - k) / stride + 1;
     const int t = tensor(name, {cout}, oh, ow);
-    conv(name, bn, input, {t, 0}, cout, k, stride, act, residual);
+    conv(name, bn, input, {t, 0}, cout, k, stride, act, residual, p);
     return t;
   }
   int depthwise_new(const std::string& name, int input, int k, int stride, Padding pad,
@@ -177,9 +184,40 @@ std::vector<int> build_mobilenet_v1(Builder& b, const EncoderSpec& e, int image)
   return skips;
 }
 
+// TensorFlow's SAME padding of a 3x3 on the even sizes the graph has: symmetric at stride 1;
+// at stride 2 nothing on the top and left and one on the bottom and right.
+Padding tf_same_3x3(int stride) { return stride == 1 ? Padding{1, 1, 1, 1} : Padding{0, 0, 1, 1}; }
+
+// MobileNetV2 (the ImageNet file's names under `encoder.`): inverted residual blocks, the
+// block's input added to its linear projection when stride and width allow.
+std::vector<int> build_mobilenet_v2(Builder& b, const EncoderSpec& e, int image) {
+  const Activation act = e.activation;
+  int x = b.conv_new("encoder.features.0.conv", "", image, e.stem.channels, 3, 2, act, -1,
+                     tf_same_3x3(2));
+  std::vector<int> skips{x};
+  for (size_t i = 0; i < e.blocks.size(); ++i) {
+    const std::string p = "encoder.features." + std::to_string(i + 1);
+    const DepthwiseBlockSpec& blk = e.blocks[i];
+    const int cin = b.def(x).c;
+    int y = x;
+    if (blk.expansion != 1) y = b.conv_new(p + ".expand", "", y, cin * blk.expansion, 1, 1, act);
+    y = b.depthwise_new(p + ".dw", y, 3, blk.stride, tf_same_3x3(blk.stride), act);
+    const bool residual = blk.stride == 1 && cin == blk.width;
+    x = b.conv_new(p + ".project", "", y, blk.width, 1, 1, Activation::kNone, residual ? x : -1);
+    if (blk.stride == 2) skips.push_back(x);
+    skips.back() = x;
+  }
+  if (e.head_channels > 0) {
+    const std::string name = "encoder.features." + std::to_string(e.blocks.size() + 1) + ".conv";
+    skips.back() = x = b.conv_new(name, "", x, e.head_channels, 1, 1, act);
+  }
+  return skips;
+}
+
 // Returns the skip feature of every level, finest first.
 std::vector<int> build_encoder(Builder& b, const EncoderSpec& e, int image) {
   if (e.type == EncoderType::kMobileNetV1) return build_mobilenet_v1(b, e, image);
+  if (e.type == EncoderType::kMobileNetV2) return build_mobilenet_v2(b, e, image);
   std::vector<int> skips;
   int x = b.conv_new("encoder.conv1", "encoder.bn1", image, e.stem.channels, e.stem.kernel, 2,
                      Activation::kRelu);

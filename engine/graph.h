@@ -49,6 +49,7 @@ enum class OpKind {
 struct Padding {
   int top = 0, left = 0, bottom = 0, right = 0;
   int max() const;
+  bool symmetric() const { return top == bottom && left == right && top == left; }
 };
 
 struct Node {
@@ -59,7 +60,7 @@ struct Node {
   View residual;        // tensor added before the activation (conv, upsample)
   View output;          // always one segment
   int cin = 0, cout = 0, kernel = 1, stride = 1, pad = 0;
-  Padding padding;  // depthwise: per side (pad is their maximum)
+  Padding padding;  // conv, depthwise: per side (pad is their maximum, the halo they need)
   Activation activation = Activation::kNone;
   float slope = 0.f;
   bool align_corners = false;  // resize

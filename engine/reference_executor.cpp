@@ -35,7 +35,7 @@ ReferenceOutputs run_reference(const Graph& g, const std::map<std::string, ConvW
         ref::ConstSlice res{};
         if (nd.residual.tensor >= 0) res = read_view(t, g, nd.residual);
         ref::conv2d(read_view(t, g, nd.input), w.weight.data(), w.bias.data(), nd.cout, nd.kernel,
-                    nd.stride, nd.pad, nd.activation, nd.slope,
+                    nd.stride, nd.padding.top, nd.activation, nd.slope,
                     nd.residual.tensor >= 0 ? &res : nullptr, out);
         break;
       }

@@ -42,7 +42,8 @@ inline Slice whole(Tensor& t) { return {&t, 0, t.c}; }
 
 float activate(float v, Activation a, float slope);
 
-// weight [cout][cin][k][k], padding k/2 on every side (same as the graph).
+// weight [cout][cin][k][k]; pad zeros on the top and left, and on the bottom and right as many
+// as the output's size needs (the graph's "same" padding, or TensorFlow's SAME at stride 2).
 void conv2d(ConstSlice in, const float* weight, const float* bias, int cout, int kernel, int stride,
             int pad, Activation act, float slope, const ConstSlice* residual, Slice out);
 // weight [cin][cout][4][4]; stride 2, padding 1: out = 2 * in.

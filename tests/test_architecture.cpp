@@ -2,7 +2,9 @@
 // descriptions are rejected with a message naming the key.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "engine/error.h"
@@ -125,6 +127,29 @@ TEST(Architecture, FastDepthHasTheDocumentedLayers) {
   for (const ParamSpec& s : parameter_specs(a))
     if (s.name.rfind("encoder.", 0) == 0) fastdepth_encoder.insert(s.name);
   EXPECT_EQ(encoder, fastdepth_encoder);
+}
+
+TEST(Architecture, MobileNetV2EncoderHasTheDocumentedLayers) {
+  // mobilenet_v2_imagenet.md: 106 tensors and 3,489,097 parameters, of which the classifier
+  // (1001 x 1280 + 1001) is no part of the encoder.
+  const Architecture a = Architecture::from_json(load("mobilenetv2-unet"));
+  int encoder_tensors = 0;
+  for (const ParamSpec& s : parameter_specs(a)) encoder_tensors += s.name.rfind("encoder.", 0) == 0;
+  EXPECT_EQ(encoder_tensors, 106 - 2);
+  EXPECT_EQ(params(a, "encoder."), 3489097 - (1001 * 1280 + 1001));
+  // Skips at 1/2 .. 1/32 of 224: features.1, 3, 6, 13 and the last 1x1 (features.18).
+  const Graph g = build_graph(a, 1, 224, 224);
+  std::map<std::string, std::array<int, 3>> shapes;
+  // The features' own segment: a skip's CAM-Conv maps are a segment before them.
+  for (const TensorDef& t : g.tensors) shapes[t.name] = {t.segments.back().channels, t.h, t.w};
+  EXPECT_EQ(shapes.at("encoder.features.0.conv"), (std::array<int, 3>{32, 112, 112}));
+  EXPECT_EQ(shapes.at("encoder.features.3.project"), (std::array<int, 3>{24, 56, 56}));
+  EXPECT_EQ(shapes.at("encoder.features.13.project"), (std::array<int, 3>{96, 14, 14}));
+  EXPECT_EQ(shapes.at("encoder.features.17.project"), (std::array<int, 3>{320, 7, 7}));
+  int residuals = 0;
+  for (const Node& nd : g.nodes)
+    residuals += nd.residual.tensor >= 0 && nd.name.rfind("encoder.", 0) == 0;
+  EXPECT_EQ(residuals, 10);  // the table's features.N.add rows
 }
 
 TEST(Architecture, RejectsBadFastDepthDescriptions) {

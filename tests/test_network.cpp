@@ -113,6 +113,11 @@ TEST(Network, FastDepthEncoderUNetMatchesReference) {
   compare_network(load_arch("fastdepth-unet"), 2, 64, 96, 90, 61);
 }
 
+// Inverted residuals, the stride-2 layers' one-sided padding and the 1280-wide last 1x1.
+TEST(Network, MobileNetV2EncoderUNetMatchesReference) {
+  compare_network(load_arch("mobilenetv2-unet"), 1, 64, 96, 90, 61);
+}
+
 TEST(Network, FastDepthMatchesReference) {
   compare_network(load_arch("fastdepth"), 1, 96, 64, 61, 90);
 }

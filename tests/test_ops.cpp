@@ -14,11 +14,12 @@ struct ConvCase {
   int n, cin, cout, h, w, k, stride;
   Activation act;
   bool residual;
-  int pad = -1;  // -1: k / 2
+  int pad = -1;   // top and left; -1: k / 2
+  int extra = 0;  // more on the bottom and right (TensorFlow's SAME at stride 2: pad 0, extra 1)
   std::string str() const {
     std::ostringstream o;
     o << "n=" << n << " cin=" << cin << " cout=" << cout << " h=" << h << " w=" << w << " k=" << k
-      << " stride=" << stride << " pad=" << (pad < 0 ? k / 2 : pad)
+      << " stride=" << stride << " pad=" << (pad < 0 ? k / 2 : pad) << "+" << extra
       << " act=" << activation_name(act) << " residual=" << residual;
     return o.str();
   }
@@ -47,6 +48,11 @@ std::vector<ConvCase> conv_cases(bool plain) {
   }
   out.push_back({1, plain ? 3 : 64, 64, 17, 33, 3, 1, Activation::kRelu, !plain});
   out.push_back({2, plain ? 3 : 32, 16, 9, 8, plain ? 7 : 3, 2, Activation::kLeakyRelu, false});
+  // MobileNetV2's stem and TensorFlow's SAME: nothing on the top and left, one on the bottom
+  // and right; odd and even sizes.
+  out.push_back({1, 3, 32, 16, 22, 3, 2, Activation::kRelu6, false, 0, 1});
+  out.push_back({2, plain ? 3 : 21, 40, 13, 9, 3, 2, Activation::kRelu6, !plain, 0, 1});
+  out.push_back({1, plain ? 2 : 37, 16, 7, 12, 5, 2, Activation::kNone, false, 1, 1});
   return out;
 }
 
@@ -83,7 +89,8 @@ void run_conv_case(const ConvCase& c, bool plain,
   std::mt19937 rng(1234 + c.cin * 31 + c.cout * 7 + c.h + c.w);
   const ref::Tensor in = random_tensor(rng, c.n, c.cin, c.h, c.w);
   const int pad = c.pad < 0 ? c.k / 2 : c.pad;
-  const int oh = (c.h + 2 * pad - c.k) / c.stride + 1, ow = (c.w + 2 * pad - c.k) / c.stride + 1;
+  const int oh = (c.h + 2 * pad + c.extra - c.k) / c.stride + 1;
+  const int ow = (c.w + 2 * pad + c.extra - c.k) / c.stride + 1;
   ConvWeights w;
   w.weight = random_floats(rng, size_t(c.cout) * c.cin * c.k * c.k);
   w.bias = random_floats(rng, c.cout);
@@ -96,7 +103,7 @@ void run_conv_case(const ConvCase& c, bool plain,
 
   const Layout in_layout = plain ? Layout::kPlain : Layout::kBlocked16;
   // Views inside larger tensors: input at offset 1, output and residual at block offset 1.
-  const DeviceTensor din = upload(in, in_layout, pad + 1, 1, 0);
+  const DeviceTensor din = upload(in, in_layout, pad + c.extra + 1, 1, 0);
   const DeviceTensor dres = upload(res, Layout::kBlocked16, 0, 1, 0);
   const DeviceTensor dout =
       alloc(c.n, c.cout, oh, ow, Layout::kBlocked16, 1, 1, (c.cout + 15) / 16 + 2);

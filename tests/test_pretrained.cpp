@@ -11,10 +11,14 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
 
 #include "engine/engine.h"
+#include "engine/executor.h"
 #include "engine/model.h"
 #include "engine/safetensors.h"
+#include "tests/testutil.h"
 
 namespace camdepth::test {
 namespace {
@@ -104,6 +108,107 @@ TEST(Pretrained, FastDepthReproducesItsDocumentedCheck) {
     std::nth_element(raw.begin(), raw.begin() + raw.size() / 2, raw.end());
     EXPECT_NEAR(raw[raw.size() / 2], fr.median_m, 0.01) << fr.name << " median raw depth";
     EXPECT_NEAR(sum / count, fr.abs_rel_rescaled, 0.003) << fr.name << " rescaled abs.rel";
+  }
+}
+
+// The MobileNetV2 U-Net with the ImageNet file's `features.*` as its encoder (the decoder's
+// random weights play no part below).
+Model mobilenet_v2_unet(const SafetensorsFile& f) {
+  std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/mobilenetv2-unet.json");
+  Model m = Model::random(Architecture::from_json(nlohmann::json::parse(in)), 1);
+  for (const auto& [name, t] : f.tensors)
+    if (name.rfind("features.", 0) == 0) m.tensors.at("encoder." + name).values = t.values;
+  return m;
+}
+
+struct Top {
+  int index;
+  double probability;
+};
+
+// The classifier on the engine's last 1x1 features (1280 x 7 x 7): the global average pool,
+// the 1x1 convolution to 1001 logits and the softmax, on the host (they are no engine ops).
+std::vector<Top> classify(const ref::Tensor& features, int offset, const SafetensorsFile& f) {
+  const StoredTensor& w = f.tensors.at("classifier.weight");
+  const StoredTensor& b = f.tensors.at("classifier.bias");
+  const int channels = 1280, classes = 1001;
+  std::vector<double> pooled(channels, 0.0), logits(classes);
+  for (int c = 0; c < channels; ++c) {
+    for (int y = 0; y < features.h; ++y)
+      for (int x = 0; x < features.w; ++x) pooled[c] += features.at(0, offset + c, y, x);
+    pooled[c] /= features.h * features.w;
+  }
+  for (int k = 0; k < classes; ++k) {
+    double z = b.values[k];
+    for (int c = 0; c < channels; ++c) z += double(w.values[size_t(k) * channels + c]) * pooled[c];
+    logits[k] = z;
+  }
+  const double top = *std::max_element(logits.begin(), logits.end());
+  double sum = 0;
+  for (double& z : logits) sum += (z = std::exp(z - top));
+  std::vector<Top> out;
+  for (int k = 0; k < classes; ++k) out.push_back({k, logits[k] / sum});
+  std::sort(out.begin(), out.end(),
+            [](const Top& a, const Top& b) { return a.probability > b.probability; });
+  out.resize(5);
+  return out;
+}
+
+// mobilenet_v2_imagenet.md's check: cat.bmp and bird.bmp resized to 224x224, documented top-5
+// cat 286 (0.7393), 282 (0.1320), 283 (0.0636), 729 (0.0034), 812 (0.0030); bird 20 (0.9811),
+// 19 (0.0061), 21 (0.0033), 14 (0.0026), 17 (0.0026). The .md does not say how it resized.
+// With OpenCV's area resampling (the closest of OpenCV's five to the documented numbers) the
+// engine gives cat 286 (0.784), 282 (0.120), 283 (0.042), 812 (0.0030), 729 (0.0029) and bird
+// 20 (0.990), 19 (0.0023), 14 (0.0022), 21 (0.0021), 18 (0.0013): the same order wherever
+// the documented probabilities are more than 0.001 apart. The other resamplings move cat's
+// top-1 by 0.08-0.13, so the resize, not the network, accounts for the differences; the
+// network itself is held to the reference and libtorch by Network.MobileNetV2* and
+// Parity.MobileNetV2*.
+TEST(Pretrained, MobileNetV2ReproducesItsImageNetCheck) {
+  const fs::path dir = shared_dir() / "pretrained";
+  const fs::path weights = dir / "mobilenet_v2_imagenet.safetensors";
+  if (!fs::exists(weights) || !fs::exists(dir / "check" / "cat.bmp"))
+    GTEST_SKIP() << "no " << weights << " or its check images: the shared pretrained files are "
+                 << "not on this machine";
+  const SafetensorsFile f = read_safetensors(weights.string());
+  const Model model = mobilenet_v2_unet(f);
+  const Graph g = build_graph(model.arch, 1, 224, 224);
+  const PackedWeights packed = pack_weights(device(), g, model.folded());
+  Executor ex(device(), g, packed, /*share_buffers=*/false);
+  int features = -1;
+  for (size_t t = 0; t < g.tensors.size(); ++t)
+    if (g.tensors[t].name == "encoder.features.18.conv") features = int(t);
+  ASSERT_GE(features, 0);
+  struct Case {
+    const char* image;
+    std::vector<int> ordered;  // the documented top classes more than 0.001 apart
+    std::set<int> in_top5;
+    double top1_probability;
+  };
+  for (const Case& c : {Case{"cat.bmp", {286, 282, 283}, {286, 282, 283, 729, 812}, 0.7393},
+                        Case{"bird.bmp", {20, 19}, {20, 19, 21, 14}, 0.9811}}) {
+    cv::Mat bgr = cv::imread((dir / "check" / c.image).string()), rgb, small;
+    ASSERT_FALSE(bgr.empty()) << c.image;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    cv::resize(rgb, small, {224, 224}, 0, 0, cv::INTER_AREA);
+    cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, small.total() * 3,
+                    small.data);
+    ex.enqueue(drgb, 224, 224, {Intrinsics{200, 200, 112, 112}});
+    device().queue().finish();
+    const TensorDef& t = g.tensors[features];
+    const ref::Tensor got =
+        download(ex.tensor(features), physical_channels(g, {features, -1}), t.c);
+    const std::vector<Top> top = classify(got, t.c - 1280, f);
+    std::ostringstream o;
+    for (const Top& k : top) o << " " << k.index << " (" << k.probability << ")";
+    std::cout << c.image << " top-5:" << o.str() << "\n";
+    for (size_t i = 0; i < c.ordered.size(); ++i)
+      EXPECT_EQ(top[i].index, c.ordered[i]) << c.image << o.str();
+    std::set<int> top5;
+    for (const Top& k : top) top5.insert(k.index);
+    for (int k : c.in_top5)
+      EXPECT_TRUE(top5.count(k)) << c.image << ": " << k << " not in" << o.str();
+    EXPECT_NEAR(top[0].probability, c.top1_probability, 0.06) << c.image;
   }
 }
 

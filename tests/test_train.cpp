@@ -88,6 +88,10 @@ TEST(Parity, FastDepthEncoderUNetTorchMatchesEngine) {
   expect_parity(Model::random(load_arch("fastdepth-unet"), 4), 2, 64, 96, "fastdepth-unet");
 }
 
+TEST(Parity, MobileNetV2EncoderUNetTorchMatchesEngine) {
+  expect_parity(Model::random(load_arch("mobilenetv2-unet"), 4), 1, 64, 96, "mobilenetv2-unet");
+}
+
 TEST(Parity, FastDepthTorchMatchesEngine) {
   expect_parity(Model::random(load_arch("fastdepth"), 4), 1, 64, 96, "fastdepth");
 }

@@ -119,9 +119,13 @@ torch::Tensor TorchNet::conv(const Node& nd, const torch::Tensor& x) {
   }
   if (nd.kind == OpKind::kDeconv)
     return torch::conv_transpose2d(x, w, params_.at(nd.name + ".bias"), 2, 1);
+  const Padding& p = nd.padding;
+  const torch::Tensor in =
+      p.symmetric() ? x : F::pad(x, F::PadFuncOptions({p.left, p.right, p.top, p.bottom}));
+  const int64_t pad = p.symmetric() ? nd.pad : 0;
   if (nd.bn_name.empty())
-    return torch::conv2d(x, w, params_.at(nd.name + ".bias"), nd.stride, nd.pad);
-  const torch::Tensor y = torch::conv2d(x, w, {}, nd.stride, nd.pad);
+    return torch::conv2d(in, w, params_.at(nd.name + ".bias"), nd.stride, pad);
+  const torch::Tensor y = torch::conv2d(in, w, {}, nd.stride, pad);
   const std::string& b = nd.bn_name;
   return torch::batch_norm(y, params_.at(b + ".weight"), params_.at(b + ".bias"),
                            params_.at(b + ".running_mean"), params_.at(b + ".running_var"),

@@ -104,16 +104,16 @@ void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, int step, co
 
 void load_encoder(Model& m, const std::string& path) {
   const SafetensorsFile f = read_safetensors(path);
-  // torchvision classifiers name their layers without a prefix (`layer1.0.conv1.weight`, `fc.*`
-  // ignored); complete depth networks (FastDepth) name them `encoder.*`, beside a `decoder.*`
-  // that is not ours.
+  // Classifiers name their layers without a prefix (torchvision's `layer1.0.conv1.weight`,
+  // MobileNetV2's `features.3.dw.weight`; their `fc.*` and `classifier.*` ignored); complete
+  // depth networks (FastDepth) name them `encoder.*`, beside a `decoder.*` that is not ours.
   auto ours = [](const std::string& name) {
     return name.rfind("encoder.", 0) == 0 ? name : "encoder." + name;
   };
   std::set<std::string> given;
   for (const auto& [name, t] : f.tensors) {
-    if (name.rfind("fc.", 0) == 0 || name.rfind("decoder.", 0) == 0 ||
-        name.find("num_batches_tracked") != std::string::npos)
+    if (name.rfind("fc.", 0) == 0 || name.rfind("classifier.", 0) == 0 ||
+        name.rfind("decoder.", 0) == 0 || name.find("num_batches_tracked") != std::string::npos)
       continue;
     const auto it = m.tensors.find(ours(name));
     if (it == m.tensors.end())

@@ -6,23 +6,29 @@
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
+#        [--imagenet]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
-# steps.
+# steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
+# ImageNet MobileNetV2 encoder instead.
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
 # points elsewhere. A killed run resumes from its last checkpoint when started again with the
 # same RUN_DIR. The model is RUN_DIR/model.safetensors; RUN_DIR/log.jsonl has every step.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
-run=${1:?usage: real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]}
+run=${1:?usage: real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]] [--imagenet]}
 shift
 bin=${CAMDEPTH_BIN:-$root/build}
 shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
+arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
     --tiny) tiny=1 ;;
+    --imagenet)
+      arch=$root/models/arch/mobilenetv2-unet.json
+      encoder=$shared/pretrained/mobilenet_v2_imagenet.safetensors ;;
     --renders-only)
       real_data=() steps=2400
       if [[ ${2:-} =~ ^[0-9]+$ ]]; then steps=$2; shift; fi ;;
@@ -31,12 +37,11 @@ while [[ $# -gt 0 ]]; do
   shift
 done
 if [[ $tiny == 1 ]]; then steps=3 every=2; fi
-for f in "$shared/pretrained/fastdepth_nyu.safetensors" "$real/sun3d_xtion" "$real/realsense_f200_apc"; do
+for f in "$encoder" "$real/sun3d_xtion" "$real/realsense_f200_apc"; do
   [[ -e $f ]] || { echo "real_camera_model.sh: $f is missing" >&2; exit 2; }
 done
 render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
-"$bin/camdepth-train" --arch "$root/models/arch/fastdepth-unet.json" \
-  --init-encoder "$shared/pretrained/fastdepth_nyu.safetensors" \
+"$bin/camdepth-train" --arch "$arch" --init-encoder "$encoder" \
   --data "$render" --data "$render" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range 1,1.5 --render-augment 0.5 --lr 2e-4 --warmup 200 --schedule cosine \
