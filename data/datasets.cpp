@@ -282,6 +282,18 @@ double number(const std::map<std::string, std::string>& q, const std::string& ke
 
 }  // namespace
 
+SynthOptions synth_options(const std::map<std::string, std::string>& q, const std::string& spec) {
+  SynthOptions o;
+  const double spp = number(q, "spp", o.render.samples_per_axis, spec);
+  if (spp != std::floor(spp) || spp < 1 || spp > 8)
+    fail(ErrorKind::kInvalidArgument, spec + ": spp is a whole number 1..8");
+  o.render.samples_per_axis = int(spp);
+  o.close_views = number(q, "close", 0, spec);
+  if (!(o.close_views >= 0 && o.close_views <= 1))
+    fail(ErrorKind::kInvalidArgument, spec + ": close is a fraction 0..1");
+  return o;
+}
+
 // Camera distribution from spec options: sizes=WxH,..  f=A,B (pixels) or hfov=A,B (degrees),
 // pp=jitter fraction.
 CameraDistribution camera_options(const std::map<std::string, std::string>& q,
@@ -331,8 +343,7 @@ std::unique_ptr<Dataset> open_dataset(const std::string& spec) {
                                              camera_options(q, spec),
                                              uint64_t(number(q, "seed", 1, spec)));
   if (kind == "synth") {
-    SynthOptions o;
-    o.render.samples_per_axis = int(number(q, "spp", 2, spec));
+    const SynthOptions o = synth_options(q, spec);
     return open_synth(uint64_t(number(q, "seed", 1, spec)), size_t(number(q, "scenes", 100, spec)),
                       int(number(q, "views", 4, spec)), camera_options(q, spec), o);
   }

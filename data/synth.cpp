@@ -56,7 +56,7 @@ SynthView render_sample(uint64_t scene_seed, int view, const Camera& camera,
   cam.width = camera.size.width;
   cam.height = camera.size.height;
   cam.k = camera.k;
-  cam.pose = render::sample_pose(scene, rng);
+  cam.pose = render::sample_pose(scene, rng, o.close_views);
   const render::SensorEffects sensor =
       o.sensor_effects ? render::random_sensor(rng) : render::SensorEffects{};
   const render::Rendered r = render::render_view(scene, cam, o.render);
@@ -74,7 +74,7 @@ SynthView render_panorama_sample(uint64_t scene_seed, int view, const Camera& ca
                                  int panorama_width, const SynthOptions& o) {
   const render::Scene scene = render::generate_scene(scene_seed);
   std::mt19937_64 rng = view_rng(scene_seed, view);
-  const render::Pose pose = render::sample_pose(scene, rng);
+  const render::Pose pose = render::sample_pose(scene, rng, o.close_views);
   const render::SensorEffects sensor =
       o.sensor_effects ? render::random_sensor(rng) : render::SensorEffects{};
   const render::Panorama pano =

@@ -1,6 +1,7 @@
 #pragma once
 // Rendered RGB-D samples: the same scene through any camera. Deterministic for a seed.
 #include <cstdint>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -30,7 +31,12 @@ Camera sample_camera(const CameraDistribution& d, cv::Size size, std::mt19937_64
 struct SynthOptions {
   render::RenderOptions render;
   bool sensor_effects = true;
+  double close_views = 0;  // fraction of viewpoints at arm's length from furniture
 };
+
+// The render options of a spec (spp=1..8, close=0..1), with the defaults elsewhere.
+SynthOptions synth_options(const std::map<std::string, std::string>& options,
+                           const std::string& spec);
 
 struct SynthView {
   Sample sample;

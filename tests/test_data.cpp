@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -71,6 +72,47 @@ TEST(Renderer, SameViewpointThroughDifferentCamerasAgrees) {
     const float b = tele.sample.depth.at<float>(24, 32 + 4 * du);
     EXPECT_NEAR(a, b, 1e-3 * a) << "du=" << du;
   }
+}
+
+double median_valid(const cv::Mat& depth) {
+  std::vector<float> v;
+  for (int y = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x)
+      if (depth.at<float>(y, x) > 0) v.push_back(depth.at<float>(y, x));
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Close views look at furniture from arm's length: their median depth is far below that of
+// views across the room.
+TEST(Renderer, CloseViewsAreNearAndOnlyWhereAskedFor) {
+  SynthOptions room, close;
+  room.sensor_effects = close.sensor_effects = false;
+  close.close_views = 1;
+  std::vector<double> room_medians, close_medians;
+  for (int scene = 0; scene < 12; ++scene) {
+    room_medians.push_back(
+        median_valid(render_sample(300 + scene, 0, camera(48, 36, 40), room).sample.depth));
+    close_medians.push_back(
+        median_valid(render_sample(300 + scene, 0, camera(48, 36, 40), close).sample.depth));
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_LT(median(close_medians), 1.3);
+  EXPECT_GT(median(room_medians), 1.8);
+  EXPECT_LT(median(close_medians), median(room_medians) / 1.5);
+}
+
+TEST(Renderer, SpecOptionsAreChecked) {
+  EXPECT_DOUBLE_EQ(synth_options({{"close", "0.25"}}, "render:").close_views, 0.25);
+  EXPECT_EQ(synth_options({{"spp", "3"}}, "render:").render.samples_per_axis, 3);
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"close", "1.5"}, {"close", "-0.1"}, {"close", "some"}, {"spp", "0"}, {"spp", "2.5"}})
+    EXPECT_THROW(synth_options({{key, value}}, "render:?" + key + "=" + value), Error)
+        << key << "=" << value;
 }
 
 TEST(Renderer, PanoramaPathGivesZDepthOfTheSameScene) {

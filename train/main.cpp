@@ -25,7 +25,7 @@ const char* kUsage = R"(usage:
                  [--no-camconv] [--fresh]
 
 SPEC is a data set (generic:DIR, kitti:DIR, nyu:DIR, tum:DIR, 2d3ds:DIR?...) or the renderer:
-  render:?f=MIN,MAX | hfov=MIN,MAX [&pp=JITTER] [&scenes=N] [&spp=N]
+  render:?f=MIN,MAX | hfov=MIN,MAX [&pp=JITTER] [&scenes=N] [&spp=N] [&close=FRACTION]
 Batches take one size of --sizes at a time; rendered samples use that size with the focal
 lengths of their spec, read samples are rescaled and cropped to it. --batch-pixels P makes
 each batch max(1, P / (W*H)) images of its size. --scale-range is the camera augmentation
@@ -55,7 +55,7 @@ DataSource source(const std::string& spec) {
     const auto q = data::parse_query(qm == std::string::npos ? "" : spec.substr(qm + 1), spec);
     s.cameras = data::camera_options(q, spec);
     if (q.count("scenes")) s.scenes = std::stoull(q.at("scenes"));
-    if (q.count("spp")) s.synth.render.samples_per_axis = std::stoi(q.at("spp"));
+    s.synth = data::synth_options(q, spec);
     s.synth.render.threads = 1;  // training uses the cores
     if (s.scenes == 0) throw UsageError(spec + ": scenes must be > 0");
   } else {

@@ -266,10 +266,53 @@ Scene generate_scene(uint64_t seed) {
   return s;
 }
 
-Pose sample_pose(const Scene& s, std::mt19937_64& rng) {
+namespace {
+
+Vec3 forward_of(const Pose& p) {
+  return {std::sin(p.yaw) * std::cos(p.pitch), std::sin(p.pitch),
+          std::cos(p.yaw) * std::cos(p.pitch)};
+}
+
+// A point on the upper part of a piece of furniture, where people put things and look.
+Vec3 point_on(const Shape& shape, Rng& rng) {
+  const double across = shape.kind == ShapeKind::kBox ? shape.half.x : shape.half.x * 0.7;
+  const double c = std::cos(shape.yaw), sn = std::sin(shape.yaw);
+  const double lx = uniform(rng, -across, across) * 0.8;
+  const double lz =
+      shape.kind == ShapeKind::kBox ? uniform(rng, -shape.half.z, shape.half.z) * 0.8 : 0;
+  const double up = shape.kind == ShapeKind::kSphere ? shape.half.x : shape.half.y;
+  return {shape.center.x + c * lx + sn * lz, shape.center.y + uniform(rng, -0.3, 1.0) * up,
+          shape.center.z - sn * lx + c * lz};
+}
+
+// Arm's-length views of furniture, as a hand-held camera or a manipulator sees a table top or
+// a shelf: the camera 0.25-1.2 m from a point on a shape, mostly looking down at it.
+bool sample_close_pose(const Scene& s, Rng& rng, Pose& p) {
+  if (s.shapes.empty()) return false;
+  for (int tries = 0; tries < 100; ++tries) {
+    const Vec3 target = point_on(s.shapes[size_t(pick(rng, int(s.shapes.size())))], rng);
+    const double distance = uniform(rng, 0.25, 1.2);
+    p.yaw = uniform(rng, -M_PI, M_PI);
+    p.pitch = -uniform(rng, -0.15, 1.1);
+    p.roll = uniform(rng, -0.15, 0.15);
+    const Vec3 forward = forward_of(p);
+    p.position = target - forward * distance;
+    if (p.position.y < 0.3 || p.position.y > 1.8) continue;
+    if (!inside_room(s, p.position, 0.1) || inside_any_shape(s, p.position, 0.1)) continue;
+    const double first = trace(s, p.position, forward).t;
+    if (first > 0.2 && first < distance + 0.05) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction) {
+  Pose p;
+  // Drawn only when asked for, so that renders without close views stay as they were.
+  if (close_fraction > 0 && chance(rng, close_fraction) && sample_close_pose(s, rng, p)) return p;
   const Box& main = s.room[0];
   const Vec3 centre = (main.lo + main.hi) * 0.5;
-  Pose p;
   for (int tries = 0; tries < 200; ++tries) {
     p.position = {uniform(rng, main.lo.x + 0.2, main.hi.x - 0.2), uniform(rng, 0.4, 2.0),
                   uniform(rng, main.lo.z + 0.2, main.hi.z - 0.2)};
@@ -279,8 +322,7 @@ Pose sample_pose(const Scene& s, std::mt19937_64& rng) {
     p.pitch = uniform(rng, -0.6, 0.25);
     p.roll = uniform(rng, -0.12, 0.12);
     if (!inside_room(s, p.position, 0.15) || inside_any_shape(s, p.position, 0.15)) continue;
-    const Vec3 forward{std::sin(p.yaw) * std::cos(p.pitch), std::sin(p.pitch),
-                       std::cos(p.yaw) * std::cos(p.pitch)};
+    const Vec3 forward = forward_of(p);
     // Late tries accept closer views: a small or crowded room has no far ones.
     if (trace(s, p.position, forward).t > (tries < 150 ? 1.5 : 0.8)) return p;
   }

@@ -68,7 +68,9 @@ struct Pose {
 };
 
 // A plausible hand-held or robot-mounted viewpoint: inside the room, outside furniture,
-// 0.4-2 m high, not staring into a wall at arm's length.
-Pose sample_pose(const Scene& s, std::mt19937_64& rng);
+// 0.4-2 m high, not staring into a wall at arm's length. With probability `close_fraction`
+// instead a close view of a piece of furniture (its first surface 0.2-1.25 m away, the camera
+// 0.3-1.8 m high), as table-top and shelf cameras see.
+Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction = 0);
 
 }  // namespace camdepth::render

@@ -37,7 +37,7 @@ const char* kUsage = R"(usage:
   camdepth model info M.safetensors [--size WxH]
   camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
                  [--f MIN,MAX | --hfov MIN,MAX] [--pp JITTER] [--spp N] [--threads N]
-                 [--panorama WIDTH] [--depth-exr] [--no-depth-png]
+                 [--panorama WIDTH] [--close FRACTION] [--depth-exr] [--no-depth-png]
   camdepth eval --model M --data KIND:PATH [--preset nyu|kitti|none] [--min-depth A]
                 [--max-depth B] [--crop none|eigen|garg] [--limit N] [--device D]
                 [--longest-side N] [--constant-depth M] [--json F] [--markdown F]

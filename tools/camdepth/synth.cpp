@@ -10,8 +10,8 @@
 namespace camdepth::cli {
 
 int synth(const Args& a) {
-  a.only(
-      {"out", "scenes", "views", "seed", "sizes", "f", "hfov", "pp", "spp", "threads", "panorama"});
+  a.only({"out", "scenes", "views", "seed", "sizes", "f", "hfov", "pp", "spp", "threads",
+          "panorama", "close"});
   const std::string out = a.need("out");
   data::WriteOptions write;
   write.depth_exr = a.flag("depth-exr");
@@ -42,6 +42,8 @@ int synth(const Args& a) {
   data::SynthOptions o;
   if (a.has("spp")) o.render.samples_per_axis = static_cast<int>(a.number("spp"));
   if (a.has("threads")) o.render.threads = static_cast<int>(a.number("threads"));
+  if (a.has("close")) o.close_views = a.number("close");
+  if (!(o.close_views >= 0 && o.close_views <= 1)) throw UsageError("--close is a fraction 0..1");
   const int panorama = a.has("panorama") ? static_cast<int>(a.number("panorama")) : 0;
   if (o.render.samples_per_axis < 1 || o.render.samples_per_axis > 8)
     throw UsageError("--spp is 1..8");
