@@ -92,9 +92,14 @@ add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/synth.cpp tools/c
                tools/camdepth/compare.cpp eval/metrics.cpp)
 target_link_libraries(camdepth PRIVATE camdepth_engine camdepth_data opencv_imgcodecs)
 install(TARGETS camdepth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-set(CAMDEPTH_SHIPPED_MODEL ${CMAKE_SOURCE_DIR}/models/camdepth-small.safetensors)
-set_source_files_properties(engine/model.cpp PROPERTIES COMPILE_DEFINITIONS
-                            CAMDEPTH_SOURCE_MODEL="${CAMDEPTH_SHIPPED_MODEL}")
+# The one place that names the shipped model; installs, the engine's default and tests follow it.
+set(CAMDEPTH_SHIPPED_MODEL_ID camdepth-fastdepth-unet)
+set(CAMDEPTH_SHIPPED_MODEL_FILE ${CAMDEPTH_SHIPPED_MODEL_ID}.safetensors)
+set(CAMDEPTH_SHIPPED_MODEL ${CMAKE_SOURCE_DIR}/models/${CAMDEPTH_SHIPPED_MODEL_FILE})
+set(CAMDEPTH_SHIPPED_ARCH ${CMAKE_SOURCE_DIR}/models/arch/fastdepth-unet.json)
+set_source_files_properties(
+  engine/model.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CAMDEPTH_SOURCE_MODEL=\"${CAMDEPTH_SHIPPED_MODEL}\";CAMDEPTH_SHIPPED_MODEL_FILE=\"${CAMDEPTH_SHIPPED_MODEL_FILE}\"")
 
 # The HTTP contract's shared pieces (base64, intrinsics JSON, problem types).
 add_library(camdepth_proto STATIC proto/wire.cpp)

@@ -39,7 +39,7 @@ std::shared_ptr<const Model> model_for(const std::string& arch) {
   static std::map<std::string, std::shared_ptr<const Model>> cache;
   auto& m = cache[arch];
   if (m) return m;
-  if (arch == "small") {
+  if (arch == "shipped") {
     m = std::make_shared<Model>(Model::load(shipped_model_path()));
   } else {
     std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/" + arch + ".json");

@@ -1,16 +1,18 @@
 // camdepth_profile: the engine's whole-network and per-layer timings on one device, and with
 // --compare the same networks through libtorch side by side, in one process, as Markdown.
 //
-//   camdepth_profile [--device D] [--repeats N] [--compare] [--quick] [--nets A,B] [--write FILE]
+//   camdepth_profile [--device D] [--repeats N] [--compare] [--quick] [--nets A,B]
+//                    [--sizes WxH,...] [--no-layers] [--write FILE]
 //
-// Whole networks: the shipped model, a ResNet-50 encoder and the FastDepth-encoder U-Net
-// (models/arch/*.json; --nets picks some; random weights: speed does not depend on them), batch 1
-// and 4, at 256x192, 320x320 and 640x480 (--quick: the shipped model at 256x192 only), median of N
-// runs after a warm-up run. The engine enqueues each run whole on one in-order queue and waits
-// once. --compare runs the same graph and weights through libtorch (see torch_runner.h), eager and
-// tuned, and fails if its output differs from the engine's. Per layer: every node of the shipped
-// model at 640x480, batch 1, enqueued and waited for on its own, against the measured FMA peak of
-// the host.
+// Whole networks: the shipped model ("shipped", its trained weights), the previous camdepth-small
+// and a ResNet-50 encoder (models/arch/*.json; --nets picks some, "shipped" or an architecture's
+// file name; random weights: speed does not depend on them), batch 1
+// and 4, at 256x192, 320x320 and 640x480 or --sizes (--quick: the shipped model at 256x192 only),
+// median of N runs after a warm-up run. The engine enqueues each run whole on one in-order queue
+// and waits once. --compare runs the same graph and weights through libtorch (see torch_runner.h),
+// eager and tuned, and fails if its output differs from the engine's. Per layer: every node of the
+// shipped model at 640x480, batch 1, enqueued and waited for on its own, against the measured FMA
+// peak of the host.
 #include <malloc.h>
 
 #include <algorithm>
@@ -34,16 +36,17 @@ namespace {
 
 struct Options {
   std::string device, write;
-  std::vector<std::string> nets{"small", "resnet50", "fastdepth-unet"};
+  std::vector<std::string> nets{"shipped", "small", "resnet50"};
+  std::vector<std::pair<int, int>> sizes{{256, 192}, {320, 320}, {640, 480}};
   int repeats = 5;
-  bool compare = false, quick = false;
+  bool compare = false, quick = false, layers = true;
 };
 
-std::vector<Config> configs(bool quick, const std::vector<std::string>& nets) {
-  if (quick) return {{"small", 1, 256, 192}, {"small", 2, 256, 192}};
+std::vector<Config> configs(const Options& o) {
+  if (o.quick) return {{"shipped", 1, 256, 192}, {"shipped", 2, 256, 192}};
   std::vector<Config> out;
-  for (const std::string& arch : nets)
-    for (auto [w, h] : {std::pair{256, 192}, {320, 320}, {640, 480}})
+  for (const std::string& arch : o.nets)
+    for (auto [w, h] : o.sizes)
       for (int n : {1, 4}) out.push_back({arch, n, w, h});
   return out;
 }
@@ -98,8 +101,7 @@ int run(const Options& opt) {
   std::cerr << "FMA peak: " << peak.all << " GFLOP/s (" << peak.threads << " threads)\n";
 
   std::vector<NetworkRun> runs;
-  for (const Config& c : configs(opt.quick, opt.nets))
-    runs.push_back(time_engine(*d, c, opt.repeats));
+  for (const Config& c : configs(opt)) runs.push_back(time_engine(*d, c, opt.repeats));
   // High-water marks of the process: the engine's runs, then libtorch's on top.
   const double engine_rss = peak_resident_mib();
   reset_peak_resident();
@@ -116,9 +118,10 @@ int run(const Options& opt) {
      << std::setprecision(0) << engine_rss << " MiB over the engine's runs";
   if (opt.compare) md << ", " << torch_rss << " MiB over libtorch's (after them)";
   md << ".\n";
-  if (!opt.quick)
-    md << "\n### Per layer: camdepth-small, batch 1, 640x480\n\n"
-       << per_layer_table(*d, opt.repeats, {"small", 1, 640, 480}, peak);
+  if (!opt.quick && opt.layers)
+    md << "\n### Per layer: " << Model::load(shipped_model_path()).arch.name
+       << ", batch 1, 640x480\n\n"
+       << per_layer_table(*d, opt.repeats, {"shipped", 1, 640, 480}, peak);
   std::cout << md.str();
   if (!opt.write.empty()) replace_section(opt.write, md.str());
   if (opt.compare) check_agreement(runs);
@@ -137,6 +140,10 @@ Options parse(int argc, char** argv) {
       o.quick = true;
       continue;
     }
+    if (a == "--no-layers") {
+      o.layers = false;
+      continue;
+    }
     if (i + 1 >= argc) throw std::runtime_error("missing value for " + a);
     if (a == "--device")
       o.device = argv[++i];
@@ -148,6 +155,17 @@ Options parse(int argc, char** argv) {
       o.nets.clear();
       std::stringstream list(argv[++i]);
       for (std::string net; std::getline(list, net, ',');) o.nets.push_back(net);
+    } else if (a == "--sizes") {
+      o.sizes.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string size; std::getline(list, size, ',');) {
+        int w = 0, h = 0;
+        char x = 0;
+        std::istringstream in(size);
+        if (!(in >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0 || !in.eof())
+          throw std::runtime_error("--sizes takes WxH,...: " + size);
+        o.sizes.push_back({w, h});
+      }
     } else
       throw std::runtime_error("unknown option " + a);
   }

@@ -1,6 +1,6 @@
 # Deployment: the systemd unit, its example config, the service user, and the .deb (CPack).
 set(CAMDEPTH_CONFIG_DIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/camdepth)
-set(CAMDEPTH_INSTALLED_MODEL ${CMAKE_INSTALL_FULL_DATADIR}/camdepth/models/camdepth-small.safetensors)
+set(CAMDEPTH_INSTALLED_MODEL ${CMAKE_INSTALL_FULL_DATADIR}/camdepth/models/${CAMDEPTH_SHIPPED_MODEL_FILE})
 configure_file(camdepthd.service.in ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.service @ONLY)
 configure_file(camdepthd.conf.in ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.conf @ONLY)
 
@@ -9,7 +9,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.service
 install(FILES camdepth.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d
         RENAME camdepth.conf)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.conf DESTINATION ${CAMDEPTH_CONFIG_DIR})
-install(FILES ${CMAKE_SOURCE_DIR}/models/camdepth-small.safetensors ${CMAKE_SOURCE_DIR}/models/README.md
+install(FILES ${CAMDEPTH_SHIPPED_MODEL} ${CMAKE_SOURCE_DIR}/models/README.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/camdepth/models)
 install(FILES ${CMAKE_SOURCE_DIR}/proto/openapi.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/camdepth)
 install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -165,7 +165,7 @@ std::string shipped_model_path() {
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const auto installed = exe.parent_path().parent_path() / "share" / "camdepth" / "models" /
-                           "camdepth-small.safetensors";
+                           CAMDEPTH_SHIPPED_MODEL_FILE;
     if (std::filesystem::is_regular_file(installed, ec)) return installed.string();
   }
   return CAMDEPTH_SOURCE_MODEL;

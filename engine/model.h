@@ -37,8 +37,8 @@ struct Model {
 };
 
 // The model camdepth ships: $CAMDEPTH_MODEL if set; else, for an installed binary,
-// <prefix>/share/camdepth/models/camdepth-small.safetensors beside its bin/; else the source
-// tree's models/camdepth-small.safetensors.
+// <prefix>/share/camdepth/models/<shipped>.safetensors beside its bin/; else the source
+// tree's models/<shipped>.safetensors (CAMDEPTH_SHIPPED_MODEL_ID in CMakeLists.txt).
 std::string shipped_model_path();
 
 }  // namespace camdepth

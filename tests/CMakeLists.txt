@@ -43,6 +43,8 @@ set_tests_properties(cli_predict PROPERTIES TIMEOUT 600)
 
 add_test(NAME shipped_model
          COMMAND ${CMAKE_COMMAND} -DCAMDEPTH=$<TARGET_FILE:camdepth>
+                 -DSHIPPED_MODEL=${CAMDEPTH_SHIPPED_MODEL} -DSHIPPED_MODEL_ID=${CAMDEPTH_SHIPPED_MODEL_ID}
+                 -DSHIPPED_ARCH=${CAMDEPTH_SHIPPED_ARCH}
                  -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/shipped
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/shipped_model_test.cmake)
 set_tests_properties(shipped_model PROPERTIES TIMEOUT 600)
@@ -53,6 +55,8 @@ add_executable(test_server test_server.cpp)
 target_link_libraries(test_server PRIVATE camdepth_client camdepth_engine camdepth_io
                       GTest::gtest_main)
 target_compile_definitions(test_server PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           CAMDEPTH_SHIPPED_MODEL="${CAMDEPTH_SHIPPED_MODEL}"
+                           CAMDEPTH_SHIPPED_MODEL_ID="${CAMDEPTH_SHIPPED_MODEL_ID}"
                            CAMDEPTHD="$<TARGET_FILE:camdepthd>"
                            CAMDEPTH_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/server"
                            CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
@@ -62,6 +66,7 @@ gtest_discover_tests(test_server DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN
 add_executable(test_scheduler test_scheduler.cpp ${CMAKE_SOURCE_DIR}/server/scheduler.cpp)
 target_link_libraries(test_scheduler PRIVATE camdepth_engine GTest::gtest_main)
 target_compile_definitions(test_scheduler PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           CAMDEPTH_SHIPPED_MODEL="${CAMDEPTH_SHIPPED_MODEL}"
                            CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
 gtest_discover_tests(test_scheduler DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
@@ -79,12 +84,12 @@ foreach(t daemon client_cli install)
   add_test(NAME server_${t}
            COMMAND ${CAMDEPTH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_${t}.py)
   set_tests_properties(server_${t} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT
-    "CAMDEPTHD=$<TARGET_FILE:camdepthd>;CAMDEPTH_CLIENT=$<TARGET_FILE:camdepth-client>;SOURCE_DIR=${CMAKE_SOURCE_DIR};BUILD_DIR=${CMAKE_BINARY_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/server_${t};KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/kernel-cache;PYTHONDONTWRITEBYTECODE=1")
+    "CAMDEPTHD=$<TARGET_FILE:camdepthd>;CAMDEPTH_CLIENT=$<TARGET_FILE:camdepth-client>;SOURCE_DIR=${CMAKE_SOURCE_DIR};SHIPPED_MODEL=${CAMDEPTH_SHIPPED_MODEL};SHIPPED_MODEL_ID=${CAMDEPTH_SHIPPED_MODEL_ID};BUILD_DIR=${CMAKE_BINARY_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/server_${t};KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/kernel-cache;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 
 # The Debian package builds its own Release tree; the sanitizer suite leaves it out.
 if(NOT CAMDEPTH_SANITIZE)
   add_test(NAME deb_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh
-                                    ${CMAKE_CURRENT_BINARY_DIR}/deb)
+                                    ${CMAKE_CURRENT_BINARY_DIR}/deb ${CAMDEPTH_SHIPPED_MODEL_FILE})
   set_tests_properties(deb_package PROPERTIES TIMEOUT 1200)
 endif()

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The .deb as CPack builds it (tools/make-deb.sh): its Debian dependencies, its files, its
 # conffile, and the unit inside it passing systemd-analyze verify.
-# usage: tests/deb_test.sh WORK_DIR
+# usage: tests/deb_test.sh WORK_DIR MODEL_FILE (the shipped model's file name)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=$1
+model=${2:?usage: deb_test.sh WORK_DIR MODEL_FILE}
 mkdir -p "$work"
 deb=$("$root/tools/make-deb.sh" "$work/tree" 2>"$work/make-deb.log" | tail -1) ||
   { cat "$work/make-deb.log"; exit 1; }
@@ -17,7 +18,7 @@ done
 contents=$(dpkg-deb -c "$deb")
 for f in ./usr/bin/camdepthd ./usr/bin/camdepth-client ./usr/bin/camdepth \
   ./usr/lib/systemd/system/camdepthd.service ./usr/lib/sysusers.d/camdepth.conf \
-  ./etc/camdepth/camdepthd.conf ./usr/share/camdepth/models/camdepth-small.safetensors \
+  ./etc/camdepth/camdepthd.conf ./usr/share/camdepth/models/$model \
   ./usr/include/camdepth/client.h ./usr/lib/x86_64-linux-gnu/cmake/camdepth/camdepthConfig.cmake; do
   grep -q " $f\$" <<<"$contents" || fail "the package lacks $f"
 done
@@ -25,7 +26,7 @@ rm -rf "$work/control" "$work/root"
 dpkg-deb -e "$deb" "$work/control"
 grep -qx /etc/camdepth/camdepthd.conf "$work/control/conffiles" || fail "the config is no conffile"
 dpkg-deb -x "$deb" "$work/root"
-grep -q '^model = /usr/share/camdepth/models/camdepth-small.safetensors$' \
+grep -qx "model = /usr/share/camdepth/models/$model" \
   "$work/root/etc/camdepth/camdepthd.conf" || fail "the config does not name the installed model"
 unit=$work/camdepthd.service
 sed "s|^ExecStart=/usr/bin/camdepthd|ExecStart=$work/root/usr/bin/camdepthd|" \

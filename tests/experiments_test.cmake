@@ -1,5 +1,5 @@
-# The experiment scripts in their tiny configurations, from scratch: Table 5 end to end and
-# the shipped model's recipe, each checked for the report it must write.
+# The experiment scripts in their tiny configurations, from scratch: Table 5 end to end, the
+# recipes of camdepth-small and of the shipped model, each checked for what it must write.
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
 include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
@@ -36,12 +36,17 @@ if(NOT first STREQUAL second)
 endif()
 run(2 ${SOURCE_DIR}/tools/experiments/table5.sh ${WORK_DIR}/x --huge)
 
-run(0 ${SOURCE_DIR}/tools/experiments/shipped_model.sh ${WORK_DIR}/shipped --tiny)
-foreach(f final.safetensors test.json consistency.json)
-  if(NOT EXISTS ${WORK_DIR}/shipped/${f})
-    message(FATAL_ERROR "the shipped-model recipe wrote no ${f}")
-  endif()
-endforeach()
+# A model recipe in its tiny configuration, and the model and card metrics it must leave.
+function(run_recipe script dir)
+  run(0 ${SOURCE_DIR}/tools/experiments/${script} ${dir} --tiny)
+  foreach(f final.safetensors test.json consistency.json)
+    if(NOT EXISTS ${dir}/${f})
+      message(FATAL_ERROR "${script} wrote no ${f}")
+    endif()
+  endforeach()
+endfunction()
+
+run_recipe(small_model.sh ${WORK_DIR}/small)
 
 # The real-camera recipe and table, where the shared pretrained files and real frames are; in
 # the Release build only (the sanitizer build runs the same engine paths in its unit tests, and
@@ -58,6 +63,11 @@ endif()
 if(NOT EXISTS ${shared}/pretrained/fastdepth_nyu.safetensors OR NOT EXISTS ${shared}/data/real)
   message(STATUS "skipped the real-camera experiments: no ${shared}/pretrained or data/real")
   return()
+endif()
+run_recipe(shipped_model.sh ${WORK_DIR}/shipped)
+run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/shipped/final.safetensors)
+if(NOT last_output MATCHES "model: +camdepth-fastdepth-unet \\(version renders-3\\)")
+  message(FATAL_ERROR "the shipped-model recipe's model lacks its id or version:\n${last_output}")
 endif()
 run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/real --tiny)
 run(0 ${BIN_DIR}/camdepth model import ${shared}/pretrained/fastdepth_nyu.safetensors

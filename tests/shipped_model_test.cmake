@@ -6,19 +6,19 @@ file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
 include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
-run(0 ${CAMDEPTH} model info ${SOURCE_DIR}/models/camdepth-small.safetensors)
+run(0 ${CAMDEPTH} model info ${SHIPPED_MODEL})
 string(REGEX MATCH "version [^)]*" shipped_version "${last_output}")
 run(0 ${CAMDEPTH} predict ${SOURCE_DIR}/tools/data/sample.png --f 500 --cx 320 --cy 240
     --out ${WORK_DIR}/sample)
-if(NOT shipped_version OR NOT last_output MATCHES "model camdepth-small \\(${shipped_version}\\)")
+if(NOT shipped_version OR NOT last_output MATCHES "model ${SHIPPED_MODEL_ID} \\(${shipped_version}\\)")
   message(FATAL_ERROR "predict did not run the shipped model (${shipped_version}) by default:\n${last_output}")
 endif()
 
 set(test_set "synth:?seed=424242&scenes=6&views=1&sizes=352x288,208x368&hfov=45,95&pp=0.1&spp=1")
-run(0 ${CAMDEPTH} model init --arch ${SOURCE_DIR}/models/arch/small.json --seed 1
+run(0 ${CAMDEPTH} model init --arch ${SHIPPED_ARCH} --seed 1
     --out ${WORK_DIR}/random.safetensors)
 foreach(m shipped random)
-  set(file ${SOURCE_DIR}/models/camdepth-small.safetensors)
+  set(file ${SHIPPED_MODEL})
   if(m STREQUAL random)
     set(file ${WORK_DIR}/random.safetensors)
   endif()

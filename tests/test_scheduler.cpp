@@ -15,7 +15,7 @@
 namespace camdepth::server {
 namespace {
 
-const std::string kModel = std::string(CAMDEPTH_SOURCE_DIR) + "/models/camdepth-small.safetensors";
+const std::string kModel = CAMDEPTH_SHIPPED_MODEL;
 
 std::unique_ptr<Scheduler> make(int queue_depth, int max_batch, int wait_ms, int max_in_flight = 4,
                                 int idle_trim_ms = 2000) {

@@ -22,7 +22,7 @@
 namespace camdepth {
 namespace {
 
-const std::string kModel = std::string(CAMDEPTH_SOURCE_DIR) + "/models/camdepth-small.safetensors";
+const std::string kModel = CAMDEPTH_SHIPPED_MODEL;
 const std::string kCache = CAMDEPTH_KERNEL_CACHE;
 
 // camdepthd as a child process; its log goes to a file.
@@ -254,7 +254,7 @@ TEST_F(ServerTest, ErrorsComeBackAsStatusWithTheProblemDetail) {
   EXPECT_EQ(s.type, "urn:camdepth:problem:undecodable-image");
   std::string model;
   ASSERT_TRUE(client_->model(&model).ok());
-  EXPECT_NE(model.find("camdepth-small"), std::string::npos);
+  EXPECT_NE(model.find(CAMDEPTH_SHIPPED_MODEL_ID), std::string::npos);
 }
 
 TEST(Client, RetriesA503UntilTheQueueHasRoom) {

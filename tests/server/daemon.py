@@ -19,7 +19,8 @@ import yaml
 CAMDEPTHD = os.environ["CAMDEPTHD"]
 SOURCE_DIR = os.environ["SOURCE_DIR"]
 WORK_DIR = os.environ["WORK_DIR"]
-MODEL = os.path.join(SOURCE_DIR, "models", "camdepth-small.safetensors")
+MODEL = os.environ["SHIPPED_MODEL"]
+MODEL_ID = os.environ["SHIPPED_MODEL_ID"]
 SAMPLE = os.path.join(SOURCE_DIR, "tools", "data", "sample.png")
 CACHE_DIR = os.environ.get("KERNEL_CACHE", os.path.join(WORK_DIR, "kernel-cache"))
 

@@ -4,7 +4,7 @@ import os
 import subprocess
 import unittest
 
-from daemon import SAMPLE, WORK_DIR, Daemon, exr_info, png_info, png_rgb
+from daemon import MODEL_ID, SAMPLE, WORK_DIR, Daemon, exr_info, png_info, png_rgb
 
 CLIENT = os.environ["CAMDEPTH_CLIENT"]
 
@@ -102,7 +102,7 @@ camera_matrix: !!opencv-matrix
         self.assertEqual((code, "ready: yes" in text), (0, True), text)
         code, text = run("model", env={"CAMDEPTH_SERVER": self.server})
         self.assertEqual(code, 0, text)
-        self.assertIn('"id":"camdepth-small"', text)
+        self.assertIn('"id":"%s"' % MODEL_ID, text)
 
     def test_exit_codes(self):
         out = os.path.join(WORK_DIR, "codes")

@@ -9,8 +9,8 @@ import threading
 import time
 import unittest
 
-from daemon import (SAMPLE, WORK_DIR, Contract, Daemon, exr_info, multipart, png_info, png_rgb,
-                    png_with_declared_size, ply_vertices)
+from daemon import (MODEL_ID, SAMPLE, WORK_DIR, Contract, Daemon, exr_info, multipart, png_info,
+                    png_rgb, png_with_declared_size, ply_vertices)
 
 CONTRACT = Contract()
 ALL_OUTPUTS = ["inverse_depth", "depth", "confidence", "normals", "points", "preview"]
@@ -61,7 +61,7 @@ class Service(unittest.TestCase):
         self.assertEqual(self.call("GET", "/v1/health/live")[2], {"status": "live"})
         self.assertEqual(self.call("GET", "/v1/health/ready")[2], {"status": "ready"})
         s, _, m = self.call("GET", "/v1/model")
-        self.assertEqual((s, m["id"], m["architecture"]["camconv"]), (200, "camdepth-small", True))
+        self.assertEqual((s, m["id"], m["architecture"]["camconv"]), (200, MODEL_ID, True))
         self.assertEqual(m["working_resolution"]["longest_side"], 320)
         self.assertEqual(m["limits"]["max_pixels"], 1000000)
         self.predict({"f": 500, "cx": 320, "cy": 240})
@@ -85,7 +85,7 @@ class Service(unittest.TestCase):
             self.assertEqual(len(channels), 3 if name == "normals" else 1, name)
         self.assertEqual(r["intrinsics"]["received"], {"fx": 500, "fy": 500, "cx": 320, "cy": 240})
         self.assertEqual(r["intrinsics"]["network"], {"fx": 250, "fy": 250, "cx": 160, "cy": 120})
-        self.assertEqual(r["model"]["id"], "camdepth-small")
+        self.assertEqual(r["model"]["id"], MODEL_ID)
         self.assertEqual(h["x-request-id"], r["request_id"])
         self.assertIn("inference;dur=", h["server-timing"])
 

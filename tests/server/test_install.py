@@ -7,7 +7,7 @@ import shutil
 import subprocess
 import unittest
 
-from daemon import SAMPLE, WORK_DIR, Daemon
+from daemon import MODEL, MODEL_ID, SAMPLE, WORK_DIR, Daemon
 
 BUILD_DIR = os.environ["BUILD_DIR"]
 
@@ -32,7 +32,7 @@ class Install(unittest.TestCase):
 
     def test_files_are_installed(self):
         for path in ["bin/camdepthd", "bin/camdepth", "bin/camdepth-client",
-                     "share/camdepth/models/camdepth-small.safetensors",
+                     "share/camdepth/models/" + os.path.basename(MODEL),
                      "share/camdepth/openapi.yaml", "lib/systemd/system/camdepthd.service",
                      "lib/sysusers.d/camdepth.conf", "include/camdepth/client.h"]:
             self.assertTrue(os.path.exists(os.path.join(self.prefix, path)), path)
@@ -58,7 +58,7 @@ class Install(unittest.TestCase):
     def test_shipped_config_is_valid_and_bad_ones_are_not(self):
         daemon = os.path.join(self.prefix, "bin/camdepthd")
         conf = os.path.join(self.sysconf, "camdepth", "camdepthd.conf")
-        model = os.path.join(self.prefix, "share/camdepth/models/camdepth-small.safetensors")
+        model = os.path.join(self.prefix, "share/camdepth/models/" + os.path.basename(MODEL))
         p = sh(daemon, "--config", conf, "--model", model, "--check-config")
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         for text, message in [("listen = 127.0.0.1\n", "HOST:PORT"),
@@ -94,7 +94,7 @@ class Install(unittest.TestCase):
             p = sh(os.path.join(build, "camdepth-client-example"), SAMPLE, "500", "320", "240",
                    f"http://127.0.0.1:{d.port}")
             self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
-            self.assertRegex(p.stdout, r"median depth [0-9.]+ m \(camdepth-small")
+            self.assertRegex(p.stdout, r"median depth [0-9.]+ m \(" + re.escape(MODEL_ID))
         finally:
             self.assertEqual(d.terminate(), 0)
 
