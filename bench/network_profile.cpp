@@ -35,21 +35,6 @@ double median_seconds(int repeats, Run&& run) {
   return median(times);
 }
 
-std::shared_ptr<const Model> model_for(const std::string& arch) {
-  static std::map<std::string, std::shared_ptr<const Model>> cache;
-  auto& m = cache[arch];
-  if (m) return m;
-  if (arch == "shipped") {
-    m = std::make_shared<Model>(Model::load(shipped_model_path()));
-  } else {
-    std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/" + arch + ".json");
-    if (!in) throw std::runtime_error("no architecture models/arch/" + arch + ".json");
-    m = std::make_shared<Model>(
-        Model::random(Architecture::from_json(nlohmann::json::parse(in)), 1));
-  }
-  return m;
-}
-
 struct EngineSetup {
   PackedWeights weights;
   std::unique_ptr<Executor> executor;
@@ -78,6 +63,21 @@ double max_difference(const std::vector<float>& got, const std::vector<float>& w
 std::string name_of(const NetworkRun& r) { return r.model->arch.name; }
 
 }  // namespace
+
+std::shared_ptr<const Model> model_for(const std::string& arch) {
+  static std::map<std::string, std::shared_ptr<const Model>> cache;
+  auto& m = cache[arch];
+  if (m) return m;
+  if (arch == "shipped") {
+    m = std::make_shared<Model>(Model::load(shipped_model_path()));
+  } else {
+    std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/" + arch + ".json");
+    if (!in) throw std::runtime_error("no architecture models/arch/" + arch + ".json");
+    m = std::make_shared<Model>(
+        Model::random(Architecture::from_json(nlohmann::json::parse(in)), 1));
+  }
+  return m;
+}
 
 NetworkRun describe(const Config& c) {
   NetworkRun r;

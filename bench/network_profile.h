@@ -43,6 +43,9 @@ struct NetworkRun {
   std::string tuned_layout;
 };
 
+// The shipped model ("shipped") or an architecture of models/arch with random weights, loaded
+// once per process.
+std::shared_ptr<const Model> model_for(const std::string& net);
 // The graph, weights, intrinsics and input of a configuration, not yet timed.
 NetworkRun describe(const Config& c);
 NetworkRun time_engine(Device& d, const Config& c, int repeats);

@@ -28,6 +28,7 @@
 #include "bench/network_profile.h"
 #include "bench/process_memory.h"
 #include "bench/torch_runner.h"
+#include "data/synth.h"
 #include "engine/device.h"
 #include "engine/model.h"
 
@@ -37,7 +38,7 @@ namespace {
 struct Options {
   std::string device, write;
   std::vector<std::string> nets{"shipped", "small", "resnet50"};
-  std::vector<std::pair<int, int>> sizes{{256, 192}, {320, 320}, {640, 480}};
+  std::vector<cv::Size> sizes{{256, 192}, {320, 320}, {640, 480}};
   int repeats = 5;
   bool compare = false, quick = false, layers = true;
 };
@@ -46,8 +47,8 @@ std::vector<Config> configs(const Options& o) {
   if (o.quick) return {{"shipped", 1, 256, 192}, {"shipped", 2, 256, 192}};
   std::vector<Config> out;
   for (const std::string& arch : o.nets)
-    for (auto [w, h] : o.sizes)
-      for (int n : {1, 4}) out.push_back({arch, n, w, h});
+    for (const cv::Size& s : o.sizes)
+      for (int n : {1, 4}) out.push_back({arch, n, s.width, s.height});
   return out;
 }
 
@@ -119,8 +120,7 @@ int run(const Options& opt) {
   if (opt.compare) md << ", " << torch_rss << " MiB over libtorch's (after them)";
   md << ".\n";
   if (!opt.quick && opt.layers)
-    md << "\n### Per layer: " << Model::load(shipped_model_path()).arch.name
-       << ", batch 1, 640x480\n\n"
+    md << "\n### Per layer: " << model_for("shipped")->arch.name << ", batch 1, 640x480\n\n"
        << per_layer_table(*d, opt.repeats, {"shipped", 1, 640, 480}, peak);
   std::cout << md.str();
   if (!opt.write.empty()) replace_section(opt.write, md.str());
@@ -156,16 +156,7 @@ Options parse(int argc, char** argv) {
       std::stringstream list(argv[++i]);
       for (std::string net; std::getline(list, net, ',');) o.nets.push_back(net);
     } else if (a == "--sizes") {
-      o.sizes.clear();
-      std::stringstream list(argv[++i]);
-      for (std::string size; std::getline(list, size, ',');) {
-        int w = 0, h = 0;
-        char x = 0;
-        std::istringstream in(size);
-        if (!(in >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0 || !in.eof())
-          throw std::runtime_error("--sizes takes WxH,...: " + size);
-        o.sizes.push_back({w, h});
-      }
+      o.sizes = data::parse_sizes(argv[++i]);
     } else
       throw std::runtime_error("unknown option " + a);
   }

@@ -61,7 +61,7 @@ class Builder {
     nd.cout = cout;
     nd.kernel = k;
     nd.stride = stride;
-    nd.padding = pad.value_or(Padding{k / 2, k / 2, k / 2, k / 2});
+    nd.padding = pad.value_or(Padding::uniform(k / 2));
     if (nd.padding.top != nd.padding.left)
       fail(ErrorKind::kInvalidModel, name + ": a convolution pads its top and left alike");
     nd.pad = nd.padding.max();
@@ -73,7 +73,7 @@ class Builder {
   int conv_new(const std::string& name, const std::string& bn, int input, int cout, int k,
                int stride, Activation act, int residual = -1, std::optional<Padding> pad = {}) {
     const TensorDef& in = def(input);
-    const Padding p = pad.value_or(Padding{k / 2, k / 2, k / 2, k / 2});
+    const Padding p = pad.value_or(Padding::uniform(k / 2));
     const int oh = (in.h + p.top + p.bottom - k) / stride + 1;
     const int ow = (in.w + p.left + p.right - k) / stride + 1;
     const int t = tensor(name, {cout}, oh, ow);
@@ -176,7 +176,7 @@ std::vector<int> build_mobilenet_v1(Builder& b, const EncoderSpec& e, int image)
   for (size_t i = 0; i < e.blocks.size(); ++i) {
     const std::string p = "encoder." + std::to_string(i + 1);
     const DepthwiseBlockSpec& blk = e.blocks[i];
-    x = b.depthwise_new(p + ".dw", x, 3, blk.stride, {1, 1, 1, 1}, e.activation);
+    x = b.depthwise_new(p + ".dw", x, 3, blk.stride, Padding::uniform(1), e.activation);
     x = b.conv_new(p + ".pw", "", x, blk.width, 1, 1, e.activation);
     if (blk.stride == 2) skips.push_back(x);
     skips.back() = x;
@@ -186,7 +186,7 @@ std::vector<int> build_mobilenet_v1(Builder& b, const EncoderSpec& e, int image)
 
 // TensorFlow's SAME padding of a 3x3 on the even sizes the graph has: symmetric at stride 1;
 // at stride 2 nothing on the top and left and one on the bottom and right.
-Padding tf_same_3x3(int stride) { return stride == 1 ? Padding{1, 1, 1, 1} : Padding{0, 0, 1, 1}; }
+Padding tf_same_3x3(int stride) { return stride == 1 ? Padding::uniform(1) : Padding{0, 0, 1, 1}; }
 
 // MobileNetV2 (the ImageNet file's names under `encoder.`): inverted residual blocks, the
 // block's input added to its linear projection when stride and width allow.
@@ -275,7 +275,7 @@ void build_fastdepth_decoder(Builder& b, const std::vector<int>& skips) {
   int x = skips.back();
   for (int i = 1; i <= levels; ++i) {
     const std::string p = "decoder." + std::to_string(i);
-    x = b.depthwise_new(p + ".dw", x, d.kernel, 1, {pad, pad, pad, pad}, d.activation);
+    x = b.depthwise_new(p + ".dw", x, d.kernel, 1, Padding::uniform(pad), d.activation);
     x = b.conv_new(p + ".pw", "", x, d.widths[i - 1], 1, 1, d.activation);
     const int level = levels - i;
     const bool add = std::find(d.additive_skip_levels.begin(), d.additive_skip_levels.end(),

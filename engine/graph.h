@@ -50,6 +50,7 @@ struct Padding {
   int top = 0, left = 0, bottom = 0, right = 0;
   int max() const;
   bool symmetric() const { return top == bottom && left == right && top == left; }
+  static Padding uniform(int p) { return {p, p, p, p}; }
 };
 
 struct Node {

@@ -36,6 +36,12 @@ struct Model {
   std::map<std::string, ConvWeights> folded() const;
 };
 
+// Copies a pretrained encoder (safetensors) into m's `encoder.*` tensors: a classifier's
+// (torchvision ResNet, MobileNetV2: names without a prefix; fc.*, classifier.* and
+// num_batches_tracked ignored) or a depth network's (`encoder.*`; its decoder.* ignored). Any
+// other tensor, a wrong shape or a missing encoder tensor is an error naming it.
+void load_encoder(Model& m, const std::string& path);
+
 // The model camdepth ships: $CAMDEPTH_MODEL if set; else, for an installed binary,
 // <prefix>/share/camdepth/models/<shipped>.safetensors beside its bin/; else the source
 // tree's models/<shipped>.safetensors (CAMDEPTH_SHIPPED_MODEL_ID in CMakeLists.txt).

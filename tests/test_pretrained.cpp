@@ -111,13 +111,12 @@ TEST(Pretrained, FastDepthReproducesItsDocumentedCheck) {
   }
 }
 
-// The MobileNetV2 U-Net with the ImageNet file's `features.*` as its encoder (the decoder's
-// random weights play no part below).
-Model mobilenet_v2_unet(const SafetensorsFile& f) {
+// The MobileNetV2 U-Net with the ImageNet file as its encoder, loaded as camdepth-train's
+// --init-encoder loads it (the decoder's random weights play no part below).
+Model mobilenet_v2_unet(const fs::path& weights) {
   std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/mobilenetv2-unet.json");
   Model m = Model::random(Architecture::from_json(nlohmann::json::parse(in)), 1);
-  for (const auto& [name, t] : f.tensors)
-    if (name.rfind("features.", 0) == 0) m.tensors.at("encoder." + name).values = t.values;
+  load_encoder(m, weights.string());
   return m;
 }
 
@@ -171,7 +170,7 @@ TEST(Pretrained, MobileNetV2ReproducesItsImageNetCheck) {
     GTEST_SKIP() << "no " << weights << " or its check images: the shared pretrained files are "
                  << "not on this machine";
   const SafetensorsFile f = read_safetensors(weights.string());
-  const Model model = mobilenet_v2_unet(f);
+  const Model model = mobilenet_v2_unet(weights);
   const Graph g = build_graph(model.arch, 1, 224, 224);
   const PackedWeights packed = pack_weights(device(), g, model.folded());
   Executor ex(device(), g, packed, /*share_buffers=*/false);

@@ -255,11 +255,11 @@ TEST_F(TrainRun, TorchvisionEncoderWeightsLoad) {
   fs::create_directories(dir_);
   const std::string path = (dir_ / "resnet18.safetensors").string();
   write_safetensors(path, tv);
-  train::load_encoder(m, path);
+  load_encoder(m, path);
   EXPECT_EQ(m.tensors.at("encoder.layer1.0.conv1.weight").values[0], 0.25f);
   tv.tensors.erase("layer4.1.bn2.bias");
   write_safetensors(path, tv);
-  EXPECT_THROW(train::load_encoder(m, path), Error);
+  EXPECT_THROW(load_encoder(m, path), Error);
 }
 
 }  // namespace

@@ -102,34 +102,6 @@ void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, int step, co
 
 }  // namespace
 
-void load_encoder(Model& m, const std::string& path) {
-  const SafetensorsFile f = read_safetensors(path);
-  // Classifiers name their layers without a prefix (torchvision's `layer1.0.conv1.weight`,
-  // MobileNetV2's `features.3.dw.weight`; their `fc.*` and `classifier.*` ignored); complete
-  // depth networks (FastDepth) name them `encoder.*`, beside a `decoder.*` that is not ours.
-  auto ours = [](const std::string& name) {
-    return name.rfind("encoder.", 0) == 0 ? name : "encoder." + name;
-  };
-  std::set<std::string> given;
-  for (const auto& [name, t] : f.tensors) {
-    if (name.rfind("fc.", 0) == 0 || name.rfind("classifier.", 0) == 0 ||
-        name.rfind("decoder.", 0) == 0 || name.find("num_batches_tracked") != std::string::npos)
-      continue;
-    const auto it = m.tensors.find(ours(name));
-    if (it == m.tensors.end())
-      fail(ErrorKind::kInvalidModel, path + ": tensor '" + name + "' has no place in the encoder");
-    if (it->second.shape != t.shape)
-      fail(ErrorKind::kInvalidModel,
-           path + ": tensor '" + name + "' has the wrong shape for " + ours(name));
-    it->second.values = t.values;
-    given.insert(ours(name));
-  }
-  for (const auto& [name, t] : m.tensors)
-    if (name.rfind("encoder.", 0) == 0 && !given.count(name))
-      fail(ErrorKind::kInvalidModel, path + ": no tensor for the encoder's '" + name + "'");
-  if (given.empty()) fail(ErrorKind::kInvalidModel, path + ": no encoder tensors");
-}
-
 TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o) {
   if (sources.empty()) fail(ErrorKind::kInvalidArgument, "no training data");
   if (initial.arch.network != Network::kCamConvUNet)

@@ -58,8 +58,4 @@ struct TrainResult {
 // Trains `initial` (random or pretrained weights) and writes out_dir/model.safetensors.
 TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o);
 
-// Copies a torchvision ResNet state dict (safetensors, names like layer1.0.conv1.weight) into
-// the encoder; fc.* and num_batches_tracked are ignored, any other mismatch is an error.
-void load_encoder(Model& m, const std::string& path);
-
 }  // namespace camdepth::train
