@@ -60,6 +60,7 @@ add_library(camdepth_engine STATIC
   engine/ops/depthwise.cpp
   engine/ops/heads.cpp
   engine/ops/pool.cpp
+  engine/ops/registry.cpp
   engine/ops/resize.cpp
   engine/ops/winograd.cpp
   ${CAMDEPTH_KERNEL_CPP})
@@ -125,7 +126,8 @@ if(CAMDEPTH_BUILD_TRAINING)
   find_package(Torch QUIET)
 endif()
 if(CAMDEPTH_BUILD_TRAINING AND Torch_FOUND)
-  add_library(camdepth_train STATIC train/torch_net.cpp train/losses.cpp train/trainer.cpp)
+  add_library(camdepth_train STATIC train/torch_net.cpp train/torch_ops.cpp train/losses.cpp train/trainer.cpp
+              train/skip_balance.cpp)
   target_link_libraries(camdepth_train PUBLIC camdepth_data ${TORCH_LIBRARIES})
   add_executable(camdepth-train train/main.cpp)
   target_link_libraries(camdepth-train PRIVATE camdepth_train)

@@ -6,37 +6,10 @@
 
 #include "bench/network_profile.h"
 #include "engine/executor.h"
+#include "engine/ops/op.h"
 
 namespace camdepth::bench {
 namespace {
-
-std::string op_name(OpKind k) {
-  switch (k) {
-    case OpKind::kInputConvert:
-      return "input";
-    case OpKind::kConv:
-      return "conv";
-    case OpKind::kDeconv:
-      return "upconv";
-    case OpKind::kMaxPool:
-      return "maxpool";
-    case OpKind::kResize:
-      return "resize";
-    case OpKind::kCamMaps:
-      return "camconv maps";
-    case OpKind::kHeads:
-      return "heads";
-    case OpKind::kDepthwise:
-      return "depthwise";
-    case OpKind::kUpsample:
-      return "upsample";
-    case OpKind::kDepthHeads:
-      return "depth heads";
-  }
-  return "?";
-}
-
-double node_flops(const Graph& g, const Node& nd) { return g.node_flops(nd); }
 
 // The convolutions the FMA-peak target is about: 3x3, stride 1, 32 or more channels.
 bool is_main_conv(const Node& nd) {
@@ -76,7 +49,7 @@ std::string per_layer_table(Device& d, int repeats, const Config& c, const Peak&
       times.push_back(seconds_since(t0));
     }
     std::sort(times.begin(), times.end());
-    const double t = times[times.size() / 2], flops = node_flops(r.graph, nd);
+    const double t = times[times.size() / 2], flops = r.graph.node_flops(nd);
     s.total += t;
     if (is_main_conv(nd)) {
       s.main += t;
@@ -90,11 +63,11 @@ std::string per_layer_table(Device& d, int repeats, const Config& c, const Peak&
       kernel << nd.cin << "->" << nd.cout << " " << nd.kernel << "x" << nd.kernel << "/"
              << nd.stride;
     const double gflops = flops > 0 ? flops / t / 1e9 : 0;
-    o << "| " << i << " | " << (nd.name.empty() ? out.name : nd.name) << " | " << op_name(nd.kind)
-      << " | " << shape.str() << " | " << kernel.str() << " | " << std::fixed
-      << std::setprecision(3) << flops / 1e9 << " | " << std::setprecision(2) << t * 1e3 << " | "
-      << std::setprecision(0) << gflops << " | " << (flops > 0 ? 100 * gflops / peak.all : 0)
-      << " |\n";
+    o << "| " << i << " | " << (nd.name.empty() ? out.name : nd.name) << " | "
+      << op_def(nd.kind).name << " | " << shape.str() << " | " << kernel.str() << " | "
+      << std::fixed << std::setprecision(3) << flops / 1e9 << " | " << std::setprecision(2)
+      << t * 1e3 << " | " << std::setprecision(0) << gflops << " | "
+      << (flops > 0 ? 100 * gflops / peak.all : 0) << " |\n";
   }
   const double main_gflops = s.main_flops / s.main / 1e9;
   o << "\nSum of layers: " << std::fixed << std::setprecision(1) << s.total * 1e3

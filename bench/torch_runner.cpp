@@ -3,8 +3,10 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "engine/ops/op.h"
 #include "engine/reference_ops.h"
 #include "train/torch_net.h"
+#include "train/torch_ops.h"
 
 namespace camdepth::bench {
 
@@ -55,8 +57,6 @@ class TunedRunner : public TorchRunner {
     if (a.focal_normalization)
       for (int i = 0; i < g.n; ++i)
         depth_scale_[i] = float(*a.focal_normalization / k[i].mean_focal());
-    mean_ = torch::tensor({a.input_mean[0], a.input_mean[1], a.input_mean[2]}).view({1, 3, 1, 1});
-    std_ = torch::tensor({a.input_std[0], a.input_std[1], a.input_std[2]}).view({1, 3, 1, 1});
   }
 
   torch::Tensor run(const torch::Tensor& rgb) override {
@@ -73,51 +73,26 @@ class TunedRunner : public TorchRunner {
     for (size_t i = 0; i < graph_.nodes.size(); ++i) {
       const Node& nd = graph_.nodes[i];
       torch::Tensor out;
-      switch (nd.kind) {
-        case OpKind::kInputConvert:
-          out = compute(input_convert(rgb));
-          break;
-        case OpKind::kConv:
-          out = conv(nd, compute(read(nd.input)));
-          if (nd.residual.tensor >= 0) out.add_(compute(read(nd.residual)));
-          out = activate_(out, nd);
-          break;
-        case OpKind::kDeconv:
-          out = activate_(compute(deconv(nd, compute(read(nd.input)))), nd);
-          break;
-        case OpKind::kMaxPool:
-          out = torch::max_pool2d(compute(read(nd.input)), 3, 2, 1);
-          break;
-        case OpKind::kResize: {
-          const TensorDef& o = graph_.tensors[nd.output.tensor];
-          out = F::interpolate(dense(read(nd.input)), F::InterpolateFuncOptions()
-                                                          .size(std::vector<int64_t>{o.h, o.w})
-                                                          .mode(torch::kBilinear)
-                                                          .align_corners(nd.align_corners));
-          break;
-        }
-        case OpKind::kCamMaps:
-          out = cam_maps_.at(i);
-          break;
-        case OpKind::kHeads:
-          out = train::activate_heads(dense(read(nd.input)), nd.normals,
-                                      graph_.arch.inverse_depth_softplus, depth_scale_);
-          break;
-        case OpKind::kDepthwise:
-          out = activate_(conv(nd, compute(read(nd.input))), nd);
-          break;
-        case OpKind::kUpsample: {
-          const TensorDef& o = graph_.tensors[nd.output.tensor];
-          out = F::interpolate(dense(read(nd.input)), F::InterpolateFuncOptions()
-                                                          .size(std::vector<int64_t>{o.h, o.w})
-                                                          .mode(torch::kNearest));
-          if (nd.residual.tensor >= 0) out.add_(dense(read(nd.residual)));
-          out = compute(out);
-          break;
-        }
-        case OpKind::kDepthHeads:
-          out = train::depth_heads(dense(read(nd.input)), depth_scale_, k_);
-          break;
+      if (nd.kind == OpKind::kDeconv) {
+        out = activate_(compute(deconv(nd, compute(read(nd.input)))), nd);
+      } else if (op_def(nd.kind).has_weights()) {
+        out = conv(nd, compute(read(nd.input)));
+        if (nd.residual.tensor >= 0) out.add_(compute(read(nd.residual)));
+        out = activate_(out, nd);
+      } else if (nd.kind == OpKind::kCamMaps) {
+        out = cam_maps_.at(i);  // they depend on the camera only: made once, as the engine may
+      } else {
+        // Everything else as the trainer computes it, on dense tensors.
+        const train::TorchOpArgs args{
+            graph_,
+            nd,
+            nd.input.tensor >= 0 ? dense(read(nd.input)) : torch::Tensor(),
+            nd.residual.tensor >= 0 ? dense(read(nd.residual)) : torch::Tensor(),
+            no_params_,
+            rgb,
+            k_,
+            depth_scale_};
+        out = compute(train::torch_form(nd.kind)(args));
       }
       seg[nd.output.tensor][nd.output.segment] = out;
     }
@@ -177,11 +152,6 @@ class TunedRunner : public TorchRunner {
     ref::Tensor t(graph_.n, 6, o.h, o.w);
     ref::camconv_maps(k, graph_.w, graph_.h, ref::whole(t));
     return dense(torch::from_blob(t.data.data(), {t.n, 6, o.h, o.w}).clone());
-  }
-
-  torch::Tensor input_convert(const torch::Tensor& rgb) const {
-    const torch::Tensor x = (rgb.permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0 - mean_) / std_;
-    return F::pad(x, F::PadFuncOptions({0, graph_.w - x.size(3), 0, graph_.h - x.size(2)}));
   }
 
   // A 4x4 stride-2 up-convolution as one 3x3 convolution with four outputs per channel (one
@@ -250,7 +220,8 @@ class TunedRunner : public TorchRunner {
   std::vector<Intrinsics> k_;
   std::map<std::string, TorchConv> convs_;
   std::map<size_t, torch::Tensor> cam_maps_;
-  torch::Tensor depth_scale_, mean_, std_;
+  torch::Tensor depth_scale_;
+  const std::map<std::string, torch::Tensor> no_params_;  // the generic ops have none
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/error.h"
+#include "engine/ops/op.h"
 
 namespace camdepth {
 namespace {
@@ -30,20 +31,11 @@ PackedWeights pack_weights(Device& d, const Graph& g,
                            const std::map<std::string, ConvWeights>& weights) {
   PackedWeights packed;
   for (const Node& nd : g.nodes) {
-    if (!has_weights(nd.kind)) continue;
+    const OpDef& op = op_def(nd.kind);
+    if (!op.has_weights()) continue;
     const auto it = weights.find(nd.name);
     if (it == weights.end()) fail(ErrorKind::kInvalidModel, "no weights for " + nd.name);
-    const std::vector<int> map = physical_channels(g, nd.input);
-    const bool plain = g.tensors[nd.input.tensor].layout == Layout::kPlain;
-    if (nd.kind == OpKind::kConv) {
-      packed[nd.name] = pack_conv(d, it->second, nd.cin, nd.cout, nd.kernel, nd.stride, plain, map,
-                                  nd.padding.top);
-    } else if (nd.kind == OpKind::kDeconv) {
-      packed[nd.name] = pack_deconv(d, it->second, nd.cin, nd.cout, map);
-    } else {
-      packed[nd.name] =
-          pack_depthwise(d, it->second, nd.cin, nd.kernel, nd.stride, nd.padding, map);
-    }
+    packed[nd.name] = op.pack(d, g, nd, it->second, physical_channels(g, nd.input));
   }
   return packed;
 }
@@ -58,9 +50,8 @@ void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
   const auto& tensors = graph_.tensors;
   const size_t count = tensors.size();
   halo_.assign(count, 0);
-  for (const Node& nd : graph_.nodes) {
-    if (has_weights(nd.kind)) halo_[nd.input.tensor] = std::max(halo_[nd.input.tensor], nd.pad);
-  }
+  for (const Node& nd : graph_.nodes)
+    if (nd.input.tensor >= 0) halo_[nd.input.tensor] = std::max(halo_[nd.input.tensor], nd.pad);
   segment_offset_.resize(count);
   total_.assign(count, 0);
   for (size_t t = 0; t < count; ++t) {
@@ -134,32 +125,28 @@ void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
     for (size_t t = 0; t < count; ++t)
       if (last[t] == i && slot_of[t] >= 0) slots[slot_of[t]].busy = false;
   }
-  // One scratch pair for every Winograd convolution, sized for the largest: the queue is in
-  // order, so they never overlap.
-  ConvScratchSize scratch_need;
+  // One scratch pair for all nodes (Winograd's transformed tensors, the CAM-Conv axis tables),
+  // sized for the largest: the queue is in order, so they never overlap.
+  ConvScratchSize need;
   for (const Node& nd : graph_.nodes) {
-    if (nd.kind != OpKind::kConv) continue;
-    const ConvScratchSize s = conv_scratch_size(device_, weights_.at(nd.name), view(nd.output));
-    scratch_need.input_floats = std::max(scratch_need.input_floats, s.input_floats);
-    scratch_need.product_floats = std::max(scratch_need.product_floats, s.product_floats);
+    const OpDef& op = op_def(nd.kind);
+    if (!op.scratch) continue;
+    const ConvScratchSize s =
+        op.scratch(device_, op.has_weights() ? &weights_.at(nd.name) : nullptr, view(nd.output));
+    need.input_floats = std::max(need.input_floats, s.input_floats);
+    need.product_floats = std::max(need.product_floats, s.product_floats);
   }
-  if (scratch_need.input_floats > 0) {
-    slots.push_back(new_slot(scratch_need.input_floats * sizeof(float)));
-    slots.push_back(new_slot(scratch_need.product_floats * sizeof(float)));
-    conv_scratch_.input = slots[slots.size() - 2].buffer;
-    conv_scratch_.products = slots.back().buffer;
-    conv_scratch_.size = scratch_need;
+  if (need.input_floats > 0) {
+    slots.push_back(new_slot(need.input_floats * sizeof(float)));
+    scratch_.input = slots.back().buffer;
   }
+  if (need.product_floats > 0) {
+    slots.push_back(new_slot(need.product_floats * sizeof(float)));
+    scratch_.products = slots.back().buffer;
+  }
+  scratch_.size = need;
   for (const Slot& s : slots) slots_.push_back(s.buffer);
   intrinsics_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(cl_float4) * graph_.n);
-  // One scratch for the CAM-Conv axis tables, sized for the largest level; the queue is
-  // in order, so the levels can share it.
-  size_t scratch = sizeof(cl_float4);
-  for (const Node& nd : graph_.nodes)
-    if (nd.kind == OpKind::kCamMaps)
-      scratch = std::max(scratch, camconv_scratch_bytes(whole(nd.output.tensor)));
-  camconv_scratch_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, scratch);
-  device_bytes_ += scratch;
   depth_scale_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, sizeof(float) * graph_.n);
 }
 
@@ -222,52 +209,14 @@ void Executor::set_inputs(const cl::Buffer& rgb, int valid_w, int valid_h,
 
 void Executor::enqueue_node(size_t i) {
   const Node& nd = graph_.nodes[i];
-  const Architecture& a = graph_.arch;
   for (int t : clear_before_[i]) enqueue_clear_halo(device_, whole(t));
-  const DeviceTensor out = view(nd.output);
-  switch (nd.kind) {
-    case OpKind::kInputConvert:
-      enqueue_input_convert(device_, rgb_, valid_w_, valid_h_, a, out);
-      break;
-    case OpKind::kConv: {
-      DeviceTensor res;
-      if (nd.residual.tensor >= 0) res = view(nd.residual);
-      enqueue_conv(device_, weights_.at(nd.name), view(nd.input), out,
-                   nd.residual.tensor >= 0 ? &res : nullptr, nd.activation, nd.slope,
-                   &conv_scratch_);
-      break;
-    }
-    case OpKind::kDeconv:
-      enqueue_deconv(device_, weights_.at(nd.name), view(nd.input), out, nd.activation, nd.slope);
-      break;
-    case OpKind::kMaxPool:
-      enqueue_maxpool(device_, view(nd.input), out);
-      break;
-    case OpKind::kResize:
-      enqueue_resize(device_, view(nd.input), out, nd.align_corners);
-      break;
-    case OpKind::kCamMaps:
-      enqueue_camconv_maps(device_, intrinsics_, graph_.w, graph_.h, camconv_scratch_, out);
-      break;
-    case OpKind::kHeads:
-      enqueue_heads(device_, view(nd.input), depth_scale_, a.inverse_depth_softplus, nd.normals,
-                    out);
-      break;
-    case OpKind::kDepthwise:
-      enqueue_depthwise(device_, weights_.at(nd.name), view(nd.input), out, nd.activation,
-                        nd.slope);
-      break;
-    case OpKind::kUpsample: {
-      DeviceTensor res;
-      if (nd.residual.tensor >= 0) res = view(nd.residual);
-      enqueue_upsample_nearest(device_, view(nd.input), out,
-                               nd.residual.tensor >= 0 ? &res : nullptr);
-      break;
-    }
-    case OpKind::kDepthHeads:
-      enqueue_depth_heads(device_, view(nd.input), intrinsics_, depth_scale_, out);
-      break;
-  }
+  const OpDef& op = op_def(nd.kind);
+  DeviceTensor residual;
+  if (nd.residual.tensor >= 0) residual = view(nd.residual);
+  op.enqueue({device_, graph_, nd, nd.input.tensor >= 0 ? view(nd.input) : DeviceTensor{},
+              view(nd.output), nd.residual.tensor >= 0 ? &residual : nullptr,
+              op.has_weights() ? &weights_.at(nd.name) : nullptr, rgb_, valid_w_, valid_h_,
+              intrinsics_, depth_scale_, scratch_});
 }
 
 }  // namespace camdepth

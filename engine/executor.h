@@ -59,8 +59,8 @@ class Executor {
   // Tensors whose halo is cleared just before node i runs: their first producer. Earlier
   // would be wrong, since the buffer may still hold a previous tensor's data.
   std::vector<std::vector<int>> clear_before_;
-  cl::Buffer intrinsics_, depth_scale_, camconv_scratch_;
-  ConvScratch conv_scratch_;  // Winograd's transformed tensors
+  cl::Buffer intrinsics_, depth_scale_;
+  ConvScratch scratch_;  // what the ops ask for (OpDef::scratch), shared by all nodes
   cl::Buffer rgb_;
   std::vector<cl_float4> intrinsics_host_;  // kept alive until the non-blocking writes finish
   std::vector<float> depth_scale_host_;

@@ -5,14 +5,11 @@
 #include <optional>
 
 #include "engine/error.h"
+#include "engine/ops/op.h"
 
 namespace camdepth {
 
 int head_channels(bool normals) { return normals ? 5 : 2; }
-
-bool has_weights(OpKind kind) {
-  return kind == OpKind::kConv || kind == OpKind::kDeconv || kind == OpKind::kDepthwise;
-}
 
 int Padding::max() const { return std::max(std::max(top, left), std::max(bottom, right)); }
 
@@ -375,13 +372,8 @@ std::vector<std::vector<int>> Graph::consumers() const {
 }
 
 double Graph::node_flops(const Node& nd) const {
-  const TensorDef& in = tensors[nd.input.tensor >= 0 ? nd.input.tensor : 0];
-  const TensorDef& out = tensors[nd.output.tensor];
-  const double pixels = double(n) * out.h * out.w;
-  if (nd.kind == OpKind::kConv) return 2.0 * pixels * nd.cout * nd.cin * nd.kernel * nd.kernel;
-  if (nd.kind == OpKind::kDeconv) return 2.0 * n * in.h * in.w * nd.cout * nd.cin * 16;
-  if (nd.kind == OpKind::kDepthwise) return 2.0 * pixels * nd.cout * nd.kernel * nd.kernel;
-  return 0;
+  const OpDef& op = op_def(nd.kind);
+  return op.flops ? op.flops(*this, nd) : 0;
 }
 
 double Graph::flops() const {
@@ -395,15 +387,9 @@ std::vector<ParamSpec> parameter_specs(const Architecture& arch) {
   const Graph g = build_graph(arch, 1, m, m);
   std::vector<ParamSpec> specs;
   for (const Node& nd : g.nodes) {
-    if (nd.kind == OpKind::kConv) {
-      specs.push_back({nd.name + ".weight", {nd.cout, nd.cin, nd.kernel, nd.kernel}});
-    } else if (nd.kind == OpKind::kDeconv) {
-      specs.push_back({nd.name + ".weight", {nd.cin, nd.cout, 4, 4}});
-    } else if (nd.kind == OpKind::kDepthwise) {
-      specs.push_back({nd.name + ".weight", {nd.cout, 1, nd.kernel, nd.kernel}});
-    } else {
-      continue;
-    }
+    const OpDef& op = op_def(nd.kind);
+    if (!op.has_weights()) continue;
+    specs.push_back({nd.name + ".weight", op.weight_shape(nd)});
     if (nd.bn_name.empty()) {
       specs.push_back({nd.name + ".bias", {nd.cout}});
     } else {

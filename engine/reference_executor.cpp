@@ -1,5 +1,7 @@
 #include "engine/reference_executor.h"
 
+#include "engine/ops/op.h"
+
 namespace camdepth {
 namespace {
 
@@ -23,58 +25,14 @@ ReferenceOutputs run_reference(const Graph& g, const std::map<std::string, ConvW
                                std::vector<ref::Tensor>* all_tensors) {
   std::vector<ref::Tensor> t;
   for (const TensorDef& d : g.tensors) t.emplace_back(d.n, d.c, d.h, d.w);
-  const Architecture& a = g.arch;
   for (const Node& nd : g.nodes) {
-    const ref::Slice out = write_view(t, g, nd.output);
-    switch (nd.kind) {
-      case OpKind::kInputConvert:
-        ref::input_convert(rgb.data(), valid_w, valid_h, a, out);
-        break;
-      case OpKind::kConv: {
-        const ConvWeights& w = weights.at(nd.name);
-        ref::ConstSlice res{};
-        if (nd.residual.tensor >= 0) res = read_view(t, g, nd.residual);
-        ref::conv2d(read_view(t, g, nd.input), w.weight.data(), w.bias.data(), nd.cout, nd.kernel,
-                    nd.stride, nd.padding.top, nd.activation, nd.slope,
-                    nd.residual.tensor >= 0 ? &res : nullptr, out);
-        break;
-      }
-      case OpKind::kDeconv: {
-        const ConvWeights& w = weights.at(nd.name);
-        ref::deconv4x4s2(read_view(t, g, nd.input), w.weight.data(), w.bias.data(), nd.cout,
-                         nd.activation, nd.slope, out);
-        break;
-      }
-      case OpKind::kMaxPool:
-        ref::maxpool3x3s2(read_view(t, g, nd.input), out);
-        break;
-      case OpKind::kResize:
-        ref::resize_bilinear(read_view(t, g, nd.input), nd.align_corners, out);
-        break;
-      case OpKind::kCamMaps:
-        ref::camconv_maps(k, g.w, g.h, out);
-        break;
-      case OpKind::kHeads:
-        ref::heads(read_view(t, g, nd.input), nd.normals, a.focal_normalization,
-                   a.inverse_depth_softplus, k, out);
-        break;
-      case OpKind::kDepthwise: {
-        const ConvWeights& w = weights.at(nd.name);
-        ref::depthwise_conv2d(read_view(t, g, nd.input), w.weight.data(), w.bias.data(), nd.kernel,
-                              nd.stride, nd.padding, nd.activation, nd.slope, out);
-        break;
-      }
-      case OpKind::kUpsample: {
-        ref::ConstSlice res{};
-        if (nd.residual.tensor >= 0) res = read_view(t, g, nd.residual);
-        ref::upsample_nearest(read_view(t, g, nd.input), nd.residual.tensor >= 0 ? &res : nullptr,
-                              out);
-        break;
-      }
-      case OpKind::kDepthHeads:
-        ref::depth_heads(read_view(t, g, nd.input), a.focal_normalization, k, out);
-        break;
-    }
+    const OpDef& op = op_def(nd.kind);
+    ref::ConstSlice residual{};
+    if (nd.residual.tensor >= 0) residual = read_view(t, g, nd.residual);
+    op.reference({g, nd, nd.input.tensor >= 0 ? read_view(t, g, nd.input) : ref::ConstSlice{},
+                  nd.residual.tensor >= 0 ? &residual : nullptr, write_view(t, g, nd.output),
+                  op.has_weights() ? &weights.at(nd.name) : nullptr, rgb.data(), valid_w, valid_h,
+                  k});
   }
   ReferenceOutputs out{t[g.depth_output], t[g.normals_output]};
   if (all_tensors) *all_tensors = std::move(t);

@@ -14,6 +14,7 @@
 #include "engine/reference_ops.h"
 #include "tests/testutil.h"
 #include "train/losses.h"
+#include "train/skip_balance.h"
 #include "train/torch_net.h"
 #include "train/trainer.h"
 
@@ -98,6 +99,59 @@ TEST(Parity, FastDepthTorchMatchesEngine) {
 
 TEST(Parity, ResNet50TorchMatchesEngine) {
   expect_parity(Model::random(load_arch("resnet50"), 4), 1, 64, 64, "resnet50");
+}
+
+// The output of the node `name`: the channels of its own segment.
+torch::Tensor node_output(const Graph& g, const std::vector<torch::Tensor>& outs,
+                          const std::string& name) {
+  for (const Node& nd : g.nodes)
+    if (nd.name == name) {
+      const Segment& seg =
+          g.tensors[size_t(nd.output.tensor)].segments[size_t(std::max(0, nd.output.segment))];
+      return outs[size_t(nd.output.tensor)].narrow(1, seg.logical_offset, seg.channels);
+    }
+  ADD_FAILURE() << "no node " << name;
+  return {};
+}
+
+TEST(SkipBalance, RescalesTheSkipsAndKeepsTheEncoderFunction) {
+  const Model before = Model::random(load_arch("mobilenetv2-unet"), 8);
+  torch::manual_seed(5);
+  const torch::Tensor rgb = torch::randint(0, 256, {2, 64, 96, 3}).to(torch::kUInt8);
+  const std::vector<Intrinsics> k(2, Intrinsics{80, 80, 48, 32});
+  Model after = before;
+  const train::SkipBalance r = train::balance_skips(after, rgb, k, 1.0);
+  ASSERT_EQ(r.scale.size(), 5u) << "five skip levels";
+  EXPECT_EQ(r.scale.back(), 1.0) << "the head (ReLU6) is left alone";
+
+  const Graph g = build_graph(before.arch, 2, 64, 96);
+  torch::NoGradGuard no_grad;
+  train::TorchNet a(before), b(after);
+  const auto oa = a.forward(g, rgb, k), ob = b.forward(g, rgb, k);
+  // The streams tapped as skips: blocks 1, 3, 6 and 13 (widths 16, 24, 32, 96).
+  const std::vector<std::string> taps{"encoder.features.1.project", "encoder.features.3.project",
+                                      "encoder.features.6.project", "encoder.features.13.project"};
+  for (size_t i = 0; i < taps.size(); ++i) {
+    const torch::Tensor ta = node_output(g, oa, taps[i]), tb = node_output(g, ob, taps[i]);
+    EXPECT_NEAR(ta.std().item<double>(), r.std_before[i], 1e-6 * r.std_before[i]) << taps[i];
+    EXPECT_NEAR(tb.std().item<double>(), 1.0, 1e-4) << taps[i];
+    EXPECT_LT((tb - ta * r.scale[i]).abs().max().item<double>(),
+              1e-4 * r.scale[i] * ta.abs().max().item<double>())
+        << taps[i] << " is the same stream, scaled";
+  }
+  const torch::Tensor ha = node_output(g, oa, "encoder.features.18.conv");
+  const torch::Tensor hb = node_output(g, ob, "encoder.features.18.conv");
+  EXPECT_LT((ha - hb).abs().max().item<double>(), 1e-4 * ha.abs().max().item<double>())
+      << "the encoder's last feature is unchanged";
+}
+
+TEST(SkipBalance, RefusesScalesThatBreakAResidualStream) {
+  Model m = Model::random(load_arch("mobilenetv2-unet"), 8);
+  std::vector<double> scale(m.arch.encoder.blocks.size(), 1.0);
+  scale[2] = 0.5;  // block 3 adds block 2's output: both must share a scale
+  EXPECT_THROW(train::rescale_streams(m, scale), Error);
+  Model fd = Model::random(load_arch("fastdepth-unet"), 8);
+  EXPECT_THROW(train::rescale_streams(fd, {}), Error) << "not a MobileNetV2 encoder";
 }
 
 TEST(Losses, NormalsFromDepthOfAPlane) {

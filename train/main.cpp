@@ -18,11 +18,11 @@ const char* kUsage = R"(usage:
                  --out RUN_DIR [--steps N] [--batch N | --batch-pixels P] [--sizes WxH,...]
                  [--lr LR]
                  [--schedule constant|cosine|step] [--warmup N] [--checkpoint-every N]
-                 [--seed S] [--threads N] [--init-encoder RESNET.safetensors] [--freeze-bn]
+                 [--seed S] [--threads N] [--init-encoder ENCODER.safetensors] [--freeze-bn]
                  [--loss-weights D,G,C,N] [--level-decay F] [--confidence-scale F]
                  [--scale-range MIN,MAX] [--render-augment P] [--no-mirror]
                  [--focal-normalization F|none]
-                 [--no-camconv] [--fresh]
+                 [--no-camconv] [--fresh] [--skip-std S]
 
 SPEC is a data set (generic:DIR, kitti:DIR, nyu:DIR, tum:DIR, 2d3ds:DIR?...) or the renderer:
   render:?f=MIN,MAX | hfov=MIN,MAX [&pp=JITTER] [&scenes=N] [&spp=N] [&close=FRACTION]
@@ -31,6 +31,8 @@ lengths of their spec, read samples are rescaled and cropped to it. --batch-pixe
 each batch max(1, P / (W*H)) images of its size. --scale-range is the camera augmentation
 (rescale by a factor in [MIN, MAX], crop); rendered samples get it with probability
 --render-augment (0.5). --scale-range 1,1 trains on the exact cameras of the data.
+--skip-std S (MobileNetV2 encoders, fresh runs): rescales the encoder's residual streams,
+exactly, so that the skips the decoder reads have standard deviation S on the first data.
 )";
 
 using cli::Args;
@@ -90,7 +92,8 @@ int run(int argc, char** argv) {
           "level-decay",
           "confidence-scale",
           "scale-range",
-          "focal-normalization"});
+          "focal-normalization",
+          "skip-std"});
   if (!a.positional.empty()) throw UsageError("unexpected argument " + a.positional[0]);
   Model model;
   if (a.has("init-model")) {
@@ -148,6 +151,10 @@ int run(int argc, char** argv) {
     throw UsageError("--scale-range needs 1 <= MIN <= MAX");
   o.mirror = !a.flag("no-mirror");
   o.freeze_bn = a.flag("freeze-bn");
+  if (a.has("skip-std")) {
+    o.skip_std = a.number("skip-std");
+    if (!(o.skip_std > 0)) throw UsageError("--skip-std must be > 0");
+  }
   o.resume = !a.flag("fresh");
 
   std::vector<DataSource> sources;

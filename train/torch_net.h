@@ -1,7 +1,7 @@
 #pragma once
 // The CAM-Conv U-Net in libtorch, for training. It has no structure of its own: it runs the
-// engine's Graph node by node with torch ops, and its parameters carry the model file's names,
-// so an exported model is exactly what the engine loads.
+// engine's Graph node by node with the ops' torch forms (train/torch_ops.h), and its parameters
+// carry the model file's names, so an exported model is exactly what the engine loads.
 #include <torch/torch.h>
 
 #include <map>
@@ -11,6 +11,7 @@
 #include "engine/camera.h"
 #include "engine/graph.h"
 #include "engine/model.h"
+#include "train/torch_ops.h"
 
 namespace camdepth::train {
 
@@ -32,19 +33,10 @@ class TorchNet {
   std::map<std::string, torch::Tensor>& tensors() { return params_; }
 
  private:
-  torch::Tensor conv(const Node& nd, const torch::Tensor& x);
   Model model_;  // architecture and metadata; weights live in params_
   std::map<std::string, torch::Tensor> params_;
   bool training_ = false, frozen_bn_ = false;
 };
-
-// Inverse depth, confidence and normals from a raw head output [n, 2|5, h, w], as the engine's
-// heads kernel computes them. depth_scale: [n] (f_n / f, or ones).
-// ref::depth_heads: metric depth (for f_n) to [inverse depth, confidence, normals].
-torch::Tensor depth_heads(const torch::Tensor& depth, const torch::Tensor& depth_scale,
-                          const std::vector<Intrinsics>& k);
-torch::Tensor activate_heads(const torch::Tensor& raw, bool normals, bool softplus,
-                             const torch::Tensor& depth_scale);
 
 torch::Tensor to_tensor(const StoredTensor& t);
 

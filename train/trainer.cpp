@@ -14,6 +14,7 @@
 
 #include "data/augment.h"
 #include "engine/error.h"
+#include "train/skip_balance.h"
 #include "train/torch_net.h"
 
 namespace camdepth::train {
@@ -100,6 +101,26 @@ void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, int step, co
   }
 }
 
+// Rescales the skips on eight samples drawn as a step draws them (its own seed), at the first
+// size rounded down to the network's multiple.
+void balance_on_first_data(Model& m, std::vector<DataSource>& sources, const TrainOptions& o) {
+  const int multiple = m.arch.size_multiple;
+  const cv::Size size(std::max(multiple, o.sizes[0].width / multiple * multiple),
+                      std::max(multiple, o.sizes[0].height / multiple * multiple));
+  TrainOptions calibration = o;
+  calibration.batch = 8;
+  calibration.batch_pixels = 0;
+  std::seed_seq seq{uint32_t(o.seed), 77u};
+  std::mt19937_64 rng(seq);
+  const Batch b = make_batch(sources, size, multiple, calibration, rng);
+  const SkipBalance r = balance_skips(m, b.rgb, b.k, o.skip_std);
+  if (o.quiet) return;
+  std::cerr << "skip balance (level: std before -> scale):";
+  for (size_t i = 0; i < r.scale.size(); ++i)
+    std::cerr << " " << i + 1 << ": " << r.std_before[i] << " -> " << r.scale[i];
+  std::cerr << "\n";
+}
+
 }  // namespace
 
 TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o) {
@@ -122,6 +143,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     start = Model::load(ckpt.string());
     first_step = std::stoi(read_safetensors(ckpt.string()).metadata.at("step"));
   }
+  if (o.skip_std > 0 && first_step == 0) balance_on_first_data(start, sources, o);
   TorchNet net(start);
   net.freeze_batch_norm(o.freeze_bn);
   torch::optim::Adam opt(net.trainable(), torch::optim::AdamOptions(o.lr));

@@ -41,6 +41,9 @@ struct TrainOptions {
   double render_augment = 0.5;
   bool mirror = true;
   bool freeze_bn = false;
+  // > 0: a fresh run first rescales a MobileNetV2 encoder's skips to this standard deviation
+  // (train/skip_balance.h).
+  double skip_std = 0;
   int threads = 0;  // torch intra-op threads; 0: all cores
   LossWeights loss;
   bool resume = true;  // continue from out_dir/checkpoint.safetensors when present

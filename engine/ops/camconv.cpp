@@ -1,3 +1,4 @@
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
 namespace camdepth {
@@ -31,5 +32,19 @@ void enqueue_camconv_maps(Device& d, const cl::Buffer& intrinsics, int full_w, i
   k.setArg(i++, out.offset);
   d.launch(k, cl::NDRange(out.w, out.h, out.n));
 }
+
+const OpDef kCamMapsOp = [] {
+  OpDef op{OpKind::kCamMaps, "camconv maps"};
+  op.scratch = [](const Device&, const PackedConv*, const DeviceTensor& out) {
+    return ConvScratchSize{camconv_scratch_bytes(out) / sizeof(float), 0};
+  };
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_camconv_maps(a.device, a.intrinsics, a.graph.w, a.graph.h, a.scratch.input, a.output);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    ref::camconv_maps(a.k, a.graph.w, a.graph.h, a.output);
+  };
+  return op;
+}();
 
 }  // namespace camdepth

@@ -1,4 +1,5 @@
 #include "engine/error.h"
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
 namespace camdepth {
@@ -210,5 +211,35 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
   const int pix = c.few_outputs == 2 ? 8 : c.few_outputs == 5 ? 4 : d.params().conv_pixels;
   d.launch(k, cl::NDRange((out.w + pix - 1) / pix, out.h, size_t(out.n) * c.groups));
 }
+
+const OpDef kConvOp = [] {
+  OpDef op{OpKind::kConv, "conv"};
+  op.weight_shape = [](const Node& nd) {
+    return std::vector<int>{nd.cout, nd.cin, nd.kernel, nd.kernel};
+  };
+  op.flops = [](const Graph& g, const Node& nd) {
+    const TensorDef& out = g.tensors[nd.output.tensor];
+    return 2.0 * g.n * out.h * out.w * nd.cout * nd.cin * nd.kernel * nd.kernel;
+  };
+  op.pack = [](Device& d, const Graph& g, const Node& nd, const ConvWeights& w,
+               const std::vector<int>& input_channels) {
+    const bool plain = g.tensors[nd.input.tensor].layout == Layout::kPlain;
+    return pack_conv(d, w, nd.cin, nd.cout, nd.kernel, nd.stride, plain, input_channels,
+                     nd.padding.top);
+  };
+  op.scratch = [](const Device& d, const PackedConv* c, const DeviceTensor& out) {
+    return conv_scratch_size(d, *c, out);
+  };
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_conv(a.device, *a.weights, a.input, a.output, a.residual, a.node.activation,
+                 a.node.slope, &a.scratch);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    const Node& nd = a.node;
+    ref::conv2d(a.input, a.weights->weight.data(), a.weights->bias.data(), nd.cout, nd.kernel,
+                nd.stride, nd.padding.top, nd.activation, nd.slope, a.residual, a.output);
+  };
+  return op;
+}();
 
 }  // namespace camdepth

@@ -1,3 +1,4 @@
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
 namespace camdepth {
@@ -57,5 +58,16 @@ void enqueue_clear_halo(Device& d, const DeviceTensor& t) {
   k.setArg(4, t.layout == Layout::kBlocked16 ? 16 : 1);
   d.launch(k, cl::NDRange(ring, size_t(t.n) * t.total));
 }
+
+const OpDef kInputConvertOp = [] {
+  OpDef op{OpKind::kInputConvert, "input"};
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_input_convert(a.device, a.rgb, a.valid_w, a.valid_h, a.graph.arch, a.output);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    ref::input_convert(a.rgb, a.valid_w, a.valid_h, a.graph.arch, a.output);
+  };
+  return op;
+}();
 
 }  // namespace camdepth

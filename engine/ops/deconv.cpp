@@ -1,4 +1,5 @@
 #include "engine/error.h"
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
 namespace camdepth {
@@ -64,5 +65,26 @@ void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, cons
   constexpr int kPositions = 4;  // DPIX in deconv.cl
   d.launch(k, cl::NDRange((in.w + kPositions - 1) / kPositions, out.h, size_t(out.n) * c.groups));
 }
+
+const OpDef kDeconvOp = [] {
+  OpDef op{OpKind::kDeconv, "upconv"};
+  op.weight_shape = [](const Node& nd) { return std::vector<int>{nd.cin, nd.cout, 4, 4}; };
+  op.flops = [](const Graph& g, const Node& nd) {
+    const TensorDef& in = g.tensors[nd.input.tensor];
+    return 2.0 * g.n * in.h * in.w * nd.cout * nd.cin * 16;
+  };
+  op.pack = [](Device& d, const Graph&, const Node& nd, const ConvWeights& w,
+               const std::vector<int>& input_channels) {
+    return pack_deconv(d, w, nd.cin, nd.cout, input_channels);
+  };
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_deconv(a.device, *a.weights, a.input, a.output, a.node.activation, a.node.slope);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    ref::deconv4x4s2(a.input, a.weights->weight.data(), a.weights->bias.data(), a.node.cout,
+                     a.node.activation, a.node.slope, a.output);
+  };
+  return op;
+}();
 
 }  // namespace camdepth

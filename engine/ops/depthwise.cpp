@@ -1,4 +1,5 @@
 #include "engine/error.h"
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
 namespace camdepth {
@@ -56,5 +57,29 @@ void enqueue_depthwise(Device& d, const PackedConv& c, const DeviceTensor& in,
   d.launch(k, cl::NDRange((out.w + kPixelsPerItem - 1) / kPixelsPerItem, out.h,
                           size_t(out.n) * out.span));
 }
+
+const OpDef kDepthwiseOp = [] {
+  OpDef op{OpKind::kDepthwise, "depthwise"};
+  op.weight_shape = [](const Node& nd) {
+    return std::vector<int>{nd.cout, 1, nd.kernel, nd.kernel};
+  };
+  op.flops = [](const Graph& g, const Node& nd) {
+    const TensorDef& out = g.tensors[nd.output.tensor];
+    return 2.0 * g.n * out.h * out.w * nd.cout * nd.kernel * nd.kernel;
+  };
+  op.pack = [](Device& d, const Graph&, const Node& nd, const ConvWeights& w,
+               const std::vector<int>& input_channels) {
+    return pack_depthwise(d, w, nd.cin, nd.kernel, nd.stride, nd.padding, input_channels);
+  };
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_depthwise(a.device, *a.weights, a.input, a.output, a.node.activation, a.node.slope);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    const Node& nd = a.node;
+    ref::depthwise_conv2d(a.input, a.weights->weight.data(), a.weights->bias.data(), nd.kernel,
+                          nd.stride, nd.padding, nd.activation, nd.slope, a.output);
+  };
+  return op;
+}();
 
 }  // namespace camdepth

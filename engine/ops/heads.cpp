@@ -1,3 +1,4 @@
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 #include "engine/reference_ops.h"
 
@@ -31,5 +32,30 @@ void enqueue_depth_heads(Device& d, const DeviceTensor& depth, const cl::Buffer&
   k.setArg(a++, out.offset);
   d.launch(k, cl::NDRange(depth.w, depth.h, depth.n));
 }
+
+const OpDef kHeadsOp = [] {
+  OpDef op{OpKind::kHeads, "heads"};
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_heads(a.device, a.input, a.depth_scale, a.graph.arch.inverse_depth_softplus,
+                  a.node.normals, a.output);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    const Architecture& arch = a.graph.arch;
+    ref::heads(a.input, a.node.normals, arch.focal_normalization, arch.inverse_depth_softplus, a.k,
+               a.output);
+  };
+  return op;
+}();
+
+const OpDef kDepthHeadsOp = [] {
+  OpDef op{OpKind::kDepthHeads, "depth heads"};
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_depth_heads(a.device, a.input, a.intrinsics, a.depth_scale, a.output);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    ref::depth_heads(a.input, a.graph.arch.focal_normalization, a.k, a.output);
+  };
+  return op;
+}();
 
 }  // namespace camdepth

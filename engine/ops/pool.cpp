@@ -1,3 +1,4 @@
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
 namespace camdepth {
@@ -9,5 +10,12 @@ void enqueue_maxpool(Device& d, const DeviceTensor& in, const DeviceTensor& out)
   k.setArg(a++, out.span);
   d.launch(k, cl::NDRange(out.w, out.h, size_t(out.n) * out.span));
 }
+
+const OpDef kMaxPoolOp = [] {
+  OpDef op{OpKind::kMaxPool, "maxpool"};
+  op.enqueue = [](const DeviceOpArgs& a) { enqueue_maxpool(a.device, a.input, a.output); };
+  op.reference = [](const ReferenceOpArgs& a) { ref::maxpool3x3s2(a.input, a.output); };
+  return op;
+}();
 
 }  // namespace camdepth

@@ -1,3 +1,4 @@
+#include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
 namespace camdepth {
@@ -26,5 +27,27 @@ void enqueue_upsample_nearest(Device& d, const DeviceTensor& in, const DeviceTen
   k.setArg(a++, out.span);
   d.launch(k, cl::NDRange(out.w, out.h, size_t(out.n) * out.span));
 }
+
+const OpDef kResizeOp = [] {
+  OpDef op{OpKind::kResize, "resize"};
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_resize(a.device, a.input, a.output, a.node.align_corners);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    ref::resize_bilinear(a.input, a.node.align_corners, a.output);
+  };
+  return op;
+}();
+
+const OpDef kUpsampleOp = [] {
+  OpDef op{OpKind::kUpsample, "upsample"};
+  op.enqueue = [](const DeviceOpArgs& a) {
+    enqueue_upsample_nearest(a.device, a.input, a.output, a.residual);
+  };
+  op.reference = [](const ReferenceOpArgs& a) {
+    ref::upsample_nearest(a.input, a.residual, a.output);
+  };
+  return op;
+}();
 
 }  // namespace camdepth

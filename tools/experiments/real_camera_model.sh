@@ -9,7 +9,7 @@
 #        [--imagenet]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
-# ImageNet MobileNetV2 encoder instead.
+# ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
 # points elsewhere. A killed run resumes from its last checkpoint when started again with the
 # same RUN_DIR. The model is RUN_DIR/model.safetensors; RUN_DIR/log.jsonl has every step.
@@ -22,13 +22,14 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
+balance=()
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
     --tiny) tiny=1 ;;
     --imagenet)
       arch=$root/models/arch/mobilenetv2-unet.json
-      encoder=$shared/pretrained/mobilenet_v2_imagenet.safetensors ;;
+      encoder=$shared/pretrained/mobilenet_v2_imagenet.safetensors balance=(--skip-std 1) ;;
     --renders-only)
       real_data=() steps=2400
       if [[ ${2:-} =~ ^[0-9]+$ ]]; then steps=$2; shift; fi ;;
@@ -41,7 +42,7 @@ for f in "$encoder" "$real/sun3d_xtion" "$real/realsense_f200_apc"; do
   [[ -e $f ]] || { echo "real_camera_model.sh: $f is missing" >&2; exit 2; }
 done
 render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
-"$bin/camdepth-train" --arch "$arch" --init-encoder "$encoder" \
+"$bin/camdepth-train" --arch "$arch" --init-encoder "$encoder" "${balance[@]}" \
   --data "$render" --data "$render" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range 1,1.5 --render-augment 0.5 --lr 2e-4 --warmup 200 --schedule cosine \
