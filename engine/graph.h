@@ -43,7 +43,8 @@ enum class OpKind {
   kHeads,
   kDepthwise,
   kUpsample,
-  kDepthHeads
+  kDepthHeads,
+  kCount  // not an op: the number of kinds, for the registries' tests
 };
 
 struct Padding {

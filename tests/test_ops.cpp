@@ -1,8 +1,10 @@
 // Every OpenCL kernel against its plain C++ reference, on random shapes with odd sizes that
 // are not multiples of any work-group or tile size. Fixed seeds; parameters in every message.
+#include <set>
 #include <sstream>
 
 #include "engine/error.h"
+#include "engine/ops/op.h"
 #include "tests/testutil.h"
 
 namespace camdepth::test {
@@ -113,6 +115,20 @@ void run_conv_case(const ConvCase& c, bool plain,
   const ConvScratch scratch = make_conv_scratch(device(), conv_scratch_size(device(), p, dout));
   enqueue_conv(device(), p, din, dout, c.residual ? &dres : nullptr, c.act, 0.1f, &scratch);
   expect_close(download(dout, c.cout).data, want.data, 1e-3f, 1e-4f, c.str());
+}
+
+TEST(OpRegistry, EveryKindHasOneCompleteRecord) {
+  std::set<std::string> names;
+  for (int i = 0; i < int(OpKind::kCount); ++i) {
+    const OpDef& op = op_def(OpKind(i));
+    EXPECT_EQ(int(op.kind), i);
+    EXPECT_TRUE(op.enqueue && op.reference) << op.name << " lacks its kernel or its reference";
+    EXPECT_TRUE(names.insert(op.name).second) << "two ops are called " << op.name;
+    if (op.has_weights()) {
+      EXPECT_TRUE(op.pack && op.flops) << op.name << " has weights but no packing or FLOPs";
+    }
+  }
+  EXPECT_THROW(op_def(OpKind::kCount), Error);
 }
 
 TEST(Conv2d, BlockedMatchesReference) {

@@ -154,6 +154,11 @@ TEST(SkipBalance, RefusesScalesThatBreakAResidualStream) {
   EXPECT_THROW(train::rescale_streams(fd, {}), Error) << "not a MobileNetV2 encoder";
 }
 
+TEST(TorchForms, EveryOpKindHasOne) {
+  for (int i = 0; i < int(OpKind::kCount); ++i) EXPECT_NE(train::torch_form(OpKind(i)), nullptr);
+  EXPECT_THROW(train::torch_form(OpKind::kCount), Error);
+}
+
 TEST(Losses, NormalsFromDepthOfAPlane) {
   // A plane z = 2 + 0.5 x (x in metres at depth 1) seen by a 40x30 camera with f = 30.
   const int w = 40, h = 30;

@@ -58,6 +58,14 @@ run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
     --render-augment 2)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --out ${WORK_DIR}/x)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/mobilenetv2-unet.json --data generic:${WORK_DIR}/views
+    --out ${WORK_DIR}/x --skip-std 0)
+# Skip balancing rescales MobileNetV2 streams only.
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views
+    --out ${WORK_DIR}/x-skip --skip-std 1 --sizes 64x64 --batch 1 --steps 1)
+if(NOT last_output MATCHES "MobileNetV2")
+  message(FATAL_ERROR "--skip-std on a ResNet-style encoder did not say why:\n${last_output}")
+endif()
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "kinect:/dev/null" --out ${WORK_DIR}/x)
 run(1 ${TRAIN} --arch ${WORK_DIR}/missing.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x)
 run(2 ${CAMDEPTH} eval --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/views --preset moon)
