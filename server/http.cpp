@@ -80,7 +80,9 @@ HttpResponse problem_response(int status, const std::string& slug, const std::st
                          {"status", status},
                          {"detail", detail}};
   if (!instance.empty()) body["instance"] = "urn:camdepth:request:" + instance;
-  r.body = body.dump();
+  // A detail may quote the client's bytes (a JSON parser's "last read"): bytes that are not
+  // UTF-8 become U+FFFD rather than an exception that would turn a 400 into a 500.
+  r.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return r;
 }
 
@@ -136,6 +138,7 @@ struct HttpServer::Impl {
     std::string detail = "no route for " + r.method + " " + r.path;
     if (out.status == 413) detail = "the request body is over the size limit";
     if (out.status == 400) detail = "the request could not be parsed";
+    if (out.status >= 500) detail = "the server failed while answering " + r.method + " " + r.path;
     const HttplibError e = httplib_error(out.status);
     HttpResponse res = problem_response(out.status, e.slug, e.title, detail, id);
     res.headers["X-Request-Id"] = id;

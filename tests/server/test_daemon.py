@@ -173,6 +173,11 @@ class Service(unittest.TestCase):
              "zero-sized image"),
             (400, "undecodable-image", dict(fields=k, image=b""), "empty image part"),
             (400, "malformed-request", dict(body="{not json", headers=json_type), "bad JSON"),
+            # The parser quotes what it read: bytes that are not UTF-8 must not break the answer.
+            (400, "malformed-request", dict(body=b"\xff\xfe\x00garbage", headers=json_type),
+             "binary bytes as JSON"),
+            (400, "malformed-request", dict(body=b'{"image": "\xc3\x28"}', headers=json_type),
+             "JSON string that is not UTF-8"),
             (400, "malformed-request", dict(body=json.dumps([1, 2]), headers=json_type),
              "JSON array"),
             (400, "malformed-request",
