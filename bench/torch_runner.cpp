@@ -4,7 +4,6 @@
 #include <tuple>
 
 #include "engine/ops/op.h"
-#include "engine/reference_ops.h"
 #include "train/torch_net.h"
 #include "train/torch_ops.h"
 
@@ -149,9 +148,7 @@ class TunedRunner : public TorchRunner {
 
   torch::Tensor camconv_maps(const std::vector<Intrinsics>& k, const Node& nd) const {
     const TensorDef& o = graph_.tensors[nd.output.tensor];
-    ref::Tensor t(graph_.n, 6, o.h, o.w);
-    ref::camconv_maps(k, graph_.w, graph_.h, ref::whole(t));
-    return dense(torch::from_blob(t.data.data(), {t.n, 6, o.h, o.w}).clone());
+    return dense(train::camconv_maps(k, graph_.w, graph_.h, o.h, o.w));
   }
 
   // A 4x4 stride-2 up-convolution as one 3x3 convolution with four outputs per channel (one

@@ -1,11 +1,8 @@
 #include "train/torch_net.h"
 
 #include "engine/error.h"
-#include "engine/reference_ops.h"
 
 namespace camdepth::train {
-
-namespace F = torch::nn::functional;
 
 torch::Tensor to_tensor(const StoredTensor& t) {
   std::vector<int64_t> shape(t.shape.begin(), t.shape.end());
