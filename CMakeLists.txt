@@ -75,6 +75,7 @@ find_package(ZLIB REQUIRED)
 add_library(camdepth_io STATIC io/images.cpp io/maps.cpp io/outputs.cpp io/png.cpp)
 target_link_libraries(camdepth_io PUBLIC camdepth_engine opencv_imgcodecs ZLIB::ZLIB)
 
+find_package(PkgConfig REQUIRED)
 # Data: the renderer and the data set readers (OpenCV only; no libtorch).
 add_library(camdepth_data STATIC
   data/augment.cpp
@@ -82,16 +83,29 @@ add_library(camdepth_data STATIC
   data/generic.cpp
   data/io.cpp
   data/synth.cpp
+  data/render/catalog.cpp
+  data/render/furnish.cpp
+  data/render/mesh.cpp
+  data/render/obj.cpp
   data/render/raytrace.cpp
   data/render/scene.cpp
   data/render/sensor.cpp
-  data/render/texture.cpp)
-target_link_libraries(camdepth_data PUBLIC camdepth_engine camdepth_io)
+  data/render/texture.cpp
+  data/render/zip.cpp)
+# libzip reads Sweet Home 3D's furniture libraries (zip archives of OBJ models).
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+target_link_libraries(camdepth_data PUBLIC camdepth_engine camdepth_io PRIVATE PkgConfig::LIBZIP)
+
+# Metrics and figures (OpenCV only): camdepth eval and depth-stats, training's validation.
+add_library(camdepth_eval STATIC eval/metrics.cpp eval/plot.cpp)
+target_include_directories(camdepth_eval PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(camdepth_eval PUBLIC opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 
 # The offline command; it runs the shipped model unless told otherwise.
 add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/synth.cpp tools/camdepth/eval.cpp tools/camdepth/consistency.cpp
-               tools/camdepth/compare.cpp eval/metrics.cpp)
-target_link_libraries(camdepth PRIVATE camdepth_engine camdepth_data opencv_imgcodecs)
+               tools/camdepth/compare.cpp tools/camdepth/depth_stats.cpp
+               tools/camdepth/plot_training.cpp)
+target_link_libraries(camdepth PRIVATE camdepth_engine camdepth_data camdepth_eval opencv_imgcodecs)
 install(TARGETS camdepth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The one place that names the shipped model; installs, the engine's default and tests follow it.
 set(CAMDEPTH_SHIPPED_MODEL_ID camdepth-fastdepth-unet)
@@ -108,7 +122,6 @@ target_include_directories(camdepth_proto PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(camdepth_proto PUBLIC nlohmann_json::nlohmann_json)
 
 # cpp-httplib is Debian's compiled library; its flags come from pkg-config.
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(camdepth_httplib INTERFACE)
 target_link_libraries(camdepth_httplib INTERFACE PkgConfig::HTTPLIB)
@@ -127,8 +140,8 @@ if(CAMDEPTH_BUILD_TRAINING)
 endif()
 if(CAMDEPTH_BUILD_TRAINING AND Torch_FOUND)
   add_library(camdepth_train STATIC train/torch_net.cpp train/torch_ops.cpp train/losses.cpp train/trainer.cpp
-              train/skip_balance.cpp)
-  target_link_libraries(camdepth_train PUBLIC camdepth_data ${TORCH_LIBRARIES})
+              train/skip_balance.cpp train/validation.cpp)
+  target_link_libraries(camdepth_train PUBLIC camdepth_data camdepth_eval ${TORCH_LIBRARIES})
   add_executable(camdepth-train train/main.cpp)
   target_link_libraries(camdepth-train PRIVATE camdepth_train)
 elseif(CAMDEPTH_BUILD_TRAINING)

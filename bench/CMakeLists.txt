@@ -4,6 +4,10 @@ find_package(benchmark REQUIRED)
 add_executable(camdepth_bench bench_main.cpp layer_bench.cpp)
 target_link_libraries(camdepth_bench PRIVATE camdepth_engine benchmark::benchmark)
 
+# The renderer: images per second, procedural and furnished rooms, reading models.
+add_executable(camdepth_render_bench render_bench.cpp)
+target_link_libraries(camdepth_render_bench PRIVATE camdepth_data benchmark::benchmark)
+
 # Whole networks and per-layer tables for docs/PERFORMANCE.md, side by side with libtorch.
 if(TARGET camdepth_train)
   add_executable(camdepth_profile profile.cpp network_profile.cpp layer_profile.cpp

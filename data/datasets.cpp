@@ -291,6 +291,17 @@ SynthOptions synth_options(const std::map<std::string, std::string>& q, const st
   o.close_views = number(q, "close", 0, spec);
   if (!(o.close_views >= 0 && o.close_views <= 1))
     fail(ErrorKind::kInvalidArgument, spec + ": close is a fraction 0..1");
+  if (const auto room = q.find("room"); room != q.end()) {
+    o.room = render::parse_room_kind(room->second);
+    if (!o.room)
+      fail(ErrorKind::kInvalidArgument,
+           spec + ": room=" + room->second + " is not one of " + render::room_kind_names());
+    o.furnished = 1;
+  }
+  o.furnished = number(q, "furnished", o.furnished, spec);
+  if (!(o.furnished >= 0 && o.furnished <= 1))
+    fail(ErrorKind::kInvalidArgument, spec + ": furnished is a fraction 0..1");
+  check_synth_options(o, spec);
   return o;
 }
 

@@ -48,9 +48,33 @@ std::string label(const Camera& c) {
 
 }  // namespace
 
+void check_synth_options(const SynthOptions& o, const std::string& where) {
+  if (o.furnished > 0 && !render::FurnitureCatalog::installed())
+    fail(ErrorKind::kInvalidArgument,
+         where +
+             ": furnished rooms need Sweet Home 3D's furniture libraries (Debian's "
+             "sweethome3d-furniture, or CAMDEPTH_FURNITURE_DIR); tools/install-deps.sh "
+             "installs them");
+}
+
+render::Scene synth_scene(uint64_t scene_seed, const SynthOptions& o) {
+  // A hash of the seed decides, so that a scene is furnished whichever view asks for it.
+  uint64_t h = scene_seed + 0x9E3779B97F4A7C15ull;
+  h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+  h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+  h ^= h >> 31;
+  const double draw = double(h >> 11) / double(1ull << 53);
+  if (!(draw < o.furnished)) return render::generate_scene(scene_seed);
+  const auto catalog = render::FurnitureCatalog::installed();
+  if (!catalog) check_synth_options(o, "synth");
+  const render::RoomKind kind =
+      o.room ? *o.room : render::RoomKind(h % uint64_t(render::RoomKind::kCount));
+  return render::generate_furnished_scene(scene_seed, kind, *catalog, render::installed_textures());
+}
+
 SynthView render_sample(uint64_t scene_seed, int view, const Camera& camera,
                         const SynthOptions& o) {
-  const render::Scene scene = render::generate_scene(scene_seed);
+  const render::Scene scene = synth_scene(scene_seed, o);
   std::mt19937_64 rng = view_rng(scene_seed, view);
   render::CameraView cam;
   cam.width = camera.size.width;
@@ -72,7 +96,7 @@ SynthView render_sample(uint64_t scene_seed, int view, const Camera& camera,
 
 SynthView render_panorama_sample(uint64_t scene_seed, int view, const Camera& camera,
                                  int panorama_width, const SynthOptions& o) {
-  const render::Scene scene = render::generate_scene(scene_seed);
+  const render::Scene scene = synth_scene(scene_seed, o);
   std::mt19937_64 rng = view_rng(scene_seed, view);
   const render::Pose pose = render::sample_pose(scene, rng, o.close_views);
   const render::SensorEffects sensor =

@@ -2,10 +2,12 @@
 // Rendered RGB-D samples: the same scene through any camera. Deterministic for a seed.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "data/render/furnish.h"
 #include "data/render/raytrace.h"
 #include "data/sample.h"
 
@@ -32,11 +34,23 @@ struct SynthOptions {
   render::RenderOptions render;
   bool sensor_effects = true;
   double close_views = 0;  // fraction of viewpoints at arm's length from furniture
+  double furnished = 0;    // fraction of scenes furnished from Sweet Home 3D's catalogue
+  std::optional<render::RoomKind> room;  // furnished rooms of this kind; else any kind
 };
 
-// The render options of a spec (spp=1..8, close=0..1), with the defaults elsewhere.
+// The render options of a spec (spp=1..8, close=0..1, furnished=0..1, room=KIND), with the
+// defaults elsewhere. Furnished rooms need Debian's sweethome3d-furniture: without it they
+// are refused here, not when the first scene is drawn.
 SynthOptions synth_options(const std::map<std::string, std::string>& options,
                            const std::string& spec);
+
+// Checks that what `o` asks for can be rendered on this machine (the furniture catalogue for
+// furnished rooms); `where` names the option in the error.
+void check_synth_options(const SynthOptions& o, const std::string& where);
+
+// The scene of `scene_seed`: furnished (a fraction o.furnished of seeds, fixed by the seed)
+// or procedural.
+render::Scene synth_scene(uint64_t scene_seed, const SynthOptions& o);
 
 struct SynthView {
   Sample sample;

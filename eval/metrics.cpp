@@ -159,4 +159,10 @@ std::string markdown_table(const Accumulator& a, const std::string& predictor) {
   return o.str();
 }
 
+cv::Mat depth_from_inverse(const cv::Mat& inverse_depth) {
+  cv::Mat clamped;
+  cv::max(inverse_depth, 1e-6, clamped);
+  return 1.0 / clamped;
+}
+
 }  // namespace camdepth::eval

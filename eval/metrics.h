@@ -41,6 +41,8 @@ class Accumulator {
 nlohmann::json to_json(const Metrics& m);
 // predictor: appended to each row's camera ("— median oracle"), when not empty.
 std::string markdown_table(const Accumulator& a, const std::string& predictor = "");
+// Metric depth from a network's inverse depth, clamped where it is not positive.
+cv::Mat depth_from_inverse(const cv::Mat& inverse_depth);
 // The median of the ground truth's valid depths (range and crop of p); 0 when none is valid.
 double median_valid_depth(const cv::Mat& gt, const Protocol& p);
 

@@ -12,9 +12,14 @@ foreach(t ops camconv network model_file architecture geometry device pretrained
 endforeach()
 target_link_libraries(test_pretrained PRIVATE opencv_imgcodecs)
 
-add_executable(test_data test_data.cpp ${CMAKE_SOURCE_DIR}/eval/metrics.cpp)
-target_link_libraries(test_data PRIVATE camdepth_data GTest::gtest_main)
+add_executable(test_data test_data.cpp)
+target_link_libraries(test_data PRIVATE camdepth_data camdepth_eval GTest::gtest_main)
 gtest_discover_tests(test_data DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# libzip directly too: the test writes a furniture library of its own.
+add_executable(test_render test_render.cpp)
+target_link_libraries(test_render PRIVATE camdepth_data PkgConfig::LIBZIP GTest::gtest_main)
+gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 if(TARGET camdepth_train)
   add_executable(test_train test_train.cpp)

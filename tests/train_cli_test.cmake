@@ -28,6 +28,40 @@ foreach(f model.safetensors checkpoint.safetensors log.jsonl)
     message(FATAL_ERROR "training wrote no ${f}")
   endif()
 endforeach()
+
+# Validation during training on a held-out set, and the curves drawn from the log.
+run(0 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "render:?f=40,70&scenes=3&spp=1"
+    --validate held-out=generic:${WORK_DIR}/views --validate-every 2 --validate-limit 3
+    --sizes 64x64 --batch 1 --steps 3 --out ${WORK_DIR}/validated --threads 2)
+file(STRINGS ${WORK_DIR}/validated/log.jsonl validation_lines REGEX "\"validation\"")
+list(LENGTH validation_lines n_validation)
+if(NOT n_validation EQUAL 2 OR NOT validation_lines MATCHES "\"held-out\":{\"abs_rel\"")
+  message(FATAL_ERROR "expected validation after steps 2 and 3, got: ${validation_lines}")
+endif()
+run(0 ${CAMDEPTH} plot-training --log ${WORK_DIR}/validated/log.jsonl --log ${WORK_DIR}/run/log.jsonl
+    --label validated --label plain --smooth 2 --out ${WORK_DIR}/curves.png)
+if(NOT last_output MATCHES "2 runs, 1 validation curves" OR NOT EXISTS ${WORK_DIR}/curves.png)
+  message(FATAL_ERROR "plot-training drew no validation curve:\n${last_output}")
+endif()
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "render:?f=40,70&scenes=3&spp=1"
+    --validate generic:${WORK_DIR}/views --out ${WORK_DIR}/x)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "render:?f=40,70&scenes=3&spp=1"
+    --validate-every 5 --out ${WORK_DIR}/x)
+file(WRITE ${WORK_DIR}/not-a-log.jsonl "{\"step\": 1}\nplain words\n{\"step\": 2, \"loss\": 1}\n")
+run(2 ${CAMDEPTH} plot-training --log ${WORK_DIR}/not-a-log.jsonl --out ${WORK_DIR}/x.png)
+run(1 ${CAMDEPTH} plot-training --log ${WORK_DIR}/missing.jsonl --out ${WORK_DIR}/x.png)
+
+# Depth statistics of rendered and read data, with their figure.
+run(0 ${CAMDEPTH} depth-stats --data read=generic:${WORK_DIR}/views
+    --data "synth:?seed=2&scenes=2&views=1&sizes=64x48&f=40,40&spp=1" --plot ${WORK_DIR}/depth.png
+    --json ${WORK_DIR}/depth.json)
+file(READ ${WORK_DIR}/depth.json depth_json)
+if(NOT depth_json MATCHES "\"source\": \"read\"" OR NOT depth_json MATCHES "\"near_fraction\""
+   OR NOT EXISTS ${WORK_DIR}/depth.png)
+  message(FATAL_ERROR "depth-stats wrote:\n${depth_json}")
+endif()
+run(2 ${CAMDEPTH} depth-stats --plot ${WORK_DIR}/depth.png)
+run(2 ${CAMDEPTH} depth-stats --data read=generic:${WORK_DIR}/views --min-depth 5 --max-depth 1)
 run(0 ${CAMDEPTH} model info ${WORK_DIR}/run/model.safetensors)
 
 run(0 ${CAMDEPTH} eval --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/views
@@ -70,3 +104,19 @@ run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "kinect:/dev/n
 run(1 ${TRAIN} --arch ${WORK_DIR}/missing.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x)
 run(2 ${CAMDEPTH} eval --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/views --preset moon)
 run(2 ${CAMDEPTH} synth --out ${WORK_DIR}/y --hfov 10,200)
+run(2 ${CAMDEPTH} synth --out ${WORK_DIR}/y --room attic)
+if(NOT last_output MATCHES "kitchen, living-room")
+  message(FATAL_ERROR "--room attic did not list the kinds of room:\n${last_output}")
+endif()
+run(2 ${CAMDEPTH} synth --out ${WORK_DIR}/y --furnished 2)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "render:?furnished=-1" --out ${WORK_DIR}/x)
+# A furnished room of a chosen kind through the camera asked for (Debian's furniture installed
+# by tools/install-deps.sh).
+if(EXISTS /usr/share/sweethome3d/furniture)
+  run(0 ${CAMDEPTH} synth --out ${WORK_DIR}/kitchen --room kitchen --scenes 1 --views 1 --sizes 64x48
+      --f 50,50 --spp 1 --close 1)
+  file(GLOB kitchen_depth ${WORK_DIR}/kitchen/depth/*.png)
+  if(NOT kitchen_depth)
+    message(FATAL_ERROR "synth --room kitchen wrote no depth map")
+  endif()
+endif()

@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config clang-format
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
-  libopencv-dev libcpp-httplib-dev nlohmann-json3-dev zlib1g-dev
+  libopencv-dev libcpp-httplib-dev nlohmann-json3-dev zlib1g-dev libzip-dev sweethome3d-furniture
   libgtest-dev libbenchmark-dev jq file
   python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
 )
@@ -17,9 +17,29 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then exit 0; fi
-echo "installing: ${missing[*]}" >&2
 sudo_cmd=()
 [ "$(id -u)" = 0 ] || sudo_cmd=(sudo)
-"${sudo_cmd[@]}" apt-get update -qq
-DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+updated=0
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}" >&2
+  "${sudo_cmd[@]}" apt-get update -qq
+  updated=1
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The renderer's photographic floor and wall textures are in Sweet Home 3D's jar. Installing the
+# package would pull in a Java runtime the renderer never uses, so only the jar is taken from it.
+jar=/usr/local/share/camdepth/sweethome3d/sweethome3d.jar
+if [ ! -s "$jar" ]; then
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+  if ! (cd "$work" && apt-get download -qq sweethome3d 2>/dev/null); then
+    [ "$updated" = 1 ] || "${sudo_cmd[@]}" apt-get update -qq
+    (cd "$work" && apt-get download -qq sweethome3d)
+  fi
+  "${sudo_cmd[@]}" mkdir -p "$(dirname "$jar")"
+  dpkg-deb --fsys-tarfile "$work"/sweethome3d_*.deb |
+    tar -x -O ./usr/share/sweethome3d/sweethome3d.jar >"$work/sweethome3d.jar"
+  "${sudo_cmd[@]}" install -m 0644 "$work/sweethome3d.jar" "$jar"
+  echo "installed $jar (Sweet Home 3D's textures)" >&2
+fi

@@ -23,6 +23,8 @@ const char* kUsage = R"(usage:
                  [--scale-range MIN,MAX] [--render-augment P] [--no-mirror]
                  [--focal-normalization F|none]
                  [--no-camconv] [--fresh] [--skip-std S]
+                 [--validate NAME=SPEC ...] [--validate-every N] [--validate-limit N]
+                 [--validate-depth MIN,MAX]
 
 SPEC is a data set (generic:DIR, kitti:DIR, nyu:DIR, tum:DIR, 2d3ds:DIR?...) or the renderer:
   render:?f=MIN,MAX | hfov=MIN,MAX [&pp=JITTER] [&scenes=N] [&spp=N] [&close=FRACTION]
@@ -33,6 +35,10 @@ each batch max(1, P / (W*H)) images of its size. --scale-range is the camera aug
 --render-augment (0.5). --scale-range 1,1 trains on the exact cameras of the data.
 --skip-std S (MobileNetV2 encoders, fresh runs): rescales the encoder's residual streams,
 exactly, so that the skips the decoder reads have standard deviation S on the first data.
+--validate NAME=SPEC (repeat it): every --validate-every steps (500) and at the end, the
+checkpoint runs through the engine on each held-out SPEC (--validate-limit frames, all by
+default; depth scored in --validate-depth, 0.2,10 m) and the log gets its abs.rel, sc.inv and
+d1 under NAME. Never validate on data you train on.
 )";
 
 using cli::Args;
@@ -93,7 +99,11 @@ int run(int argc, char** argv) {
           "confidence-scale",
           "scale-range",
           "focal-normalization",
-          "skip-std"});
+          "skip-std",
+          "validate",
+          "validate-every",
+          "validate-limit",
+          "validate-depth"});
   if (!a.positional.empty()) throw UsageError("unexpected argument " + a.positional[0]);
   Model model;
   if (a.has("init-model")) {
@@ -157,10 +167,28 @@ int run(int argc, char** argv) {
   }
   o.resume = !a.flag("fresh");
 
+  std::vector<ValidationSet> validation;
+  for (const std::string& named : a.all("validate")) {
+    const size_t eq = named.find('='), colon = named.find(':');
+    if (eq == std::string::npos || (colon != std::string::npos && colon < eq) || eq == 0)
+      throw UsageError("--validate takes NAME=SPEC: " + named);
+    validation.push_back({named.substr(0, eq), data::open_dataset(named.substr(eq + 1))});
+  }
+  if (validation.empty() &&
+      (a.has("validate-every") || a.has("validate-limit") || a.has("validate-depth")))
+    throw UsageError("--validate-every, --validate-limit and --validate-depth need --validate");
+  o.validate_every = a.has("validate-every") ? a.integer("validate-every", 1, 100000000) : 500;
+  if (a.has("validate-limit")) o.validation.limit = size_t(a.integer("validate-limit", 1, 1 << 30));
+  if (a.has("validate-depth")) {
+    std::tie(o.validation.min_depth, o.validation.max_depth) = pair_of(a, "validate-depth");
+    if (!(o.validation.min_depth > 0) || !(o.validation.max_depth > o.validation.min_depth))
+      throw UsageError("--validate-depth needs 0 < MIN < MAX");
+  }
+
   std::vector<DataSource> sources;
   for (const std::string& spec : a.all("data")) sources.push_back(source(spec));
   if (sources.empty()) throw UsageError("--data is required");
-  const TrainResult r = train(model, sources, o);
+  const TrainResult r = train(model, sources, o, validation);
   std::cout << "trained steps " << r.first_step << ".." << r.last_step << ": loss " << r.first_loss
             << " -> " << r.last_loss << ", " << r.images_per_second << " images/s\nwrote "
             << r.model_path << "\n";

@@ -123,7 +123,20 @@ void balance_on_first_data(Model& m, std::vector<DataSource>& sources, const Tra
 
 }  // namespace
 
-TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o) {
+// Validates the checkpoint just written and logs it.
+void log_validation(const fs::path& dir, int steps_done, const std::vector<ValidationSet>& sets,
+                    const TrainOptions& o, std::ofstream& log) {
+  const nlohmann::json v = validate((dir / "checkpoint.safetensors").string(), sets, o.validation);
+  log << nlohmann::json{{"step", steps_done}, {"validation", v}}.dump() << "\n" << std::flush;
+  if (o.quiet) return;
+  std::cerr << "\nvalidation after " << steps_done << " steps (abs.rel):";
+  for (const auto& [name, m] : v.items())
+    std::cerr << " " << name << " " << m.at("abs_rel").get<double>();
+  std::cerr << "\n";
+}
+
+TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o,
+                  const std::vector<ValidationSet>& validation) {
   if (sources.empty()) fail(ErrorKind::kInvalidArgument, "no training data");
   if (initial.arch.network != Network::kCamConvUNet)
     fail(ErrorKind::kInvalidArgument,
@@ -220,8 +233,11 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
       killed.last_step = step + 1;
       return killed;
     }
-    if ((step + 1) % o.checkpoint_every == 0 || step + 1 == o.steps)
+    const bool validate_now = !validation.empty() && o.validate_every > 0 &&
+                              ((step + 1) % o.validate_every == 0 || step + 1 == o.steps);
+    if ((step + 1) % o.checkpoint_every == 0 || step + 1 == o.steps || validate_now)
       write_checkpoint(net, opt, step + 1, dir);
+    if (validate_now) log_validation(dir, step + 1, validation, o, log);
   }
   if (!o.quiet) std::fprintf(stderr, "\n");
 

@@ -10,6 +10,7 @@
 #include "data/synth.h"
 #include "engine/model.h"
 #include "train/losses.h"
+#include "train/validation.h"
 
 namespace camdepth::train {
 
@@ -49,6 +50,10 @@ struct TrainOptions {
   bool resume = true;  // continue from out_dir/checkpoint.safetensors when present
   bool quiet = false;
   int stop_after = -1;  // tests: end after this step as if killed (no final checkpoint)
+  // Every so many steps (and at the end) the checkpoint is validated on `validation` and a
+  // {"step": steps done, "validation": {...}} line goes to the log; 0: never.
+  int validate_every = 0;
+  ValidationOptions validation;
 };
 
 struct TrainResult {
@@ -59,6 +64,7 @@ struct TrainResult {
 };
 
 // Trains `initial` (random or pretrained weights) and writes out_dir/model.safetensors.
-TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o);
+TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o,
+                  const std::vector<ValidationSet>& validation = {});
 
 }  // namespace camdepth::train

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "data/render/mesh.h"
 #include "data/render/texture.h"
 
 namespace camdepth::render {
@@ -47,6 +48,7 @@ void hit_shape(const Shape& sh, const Vec3& o, const Vec3& d, Hit& best) {
       best.t = t;
       best.normal = normalize(o + d * t - sh.center);
       best.material = sh.material;
+      best.surface = nullptr;
     }
     return;
   }
@@ -63,6 +65,7 @@ void hit_shape(const Shape& sh, const Vec3& o, const Vec3& d, Hit& best) {
           best.t = t;
           best.normal = normalize(Vec3{ox + d.x * t, 0, oz + d.z * t});
           best.material = sh.material;
+          best.surface = nullptr;
         }
       }
     }
@@ -74,6 +77,7 @@ void hit_shape(const Shape& sh, const Vec3& o, const Vec3& d, Hit& best) {
         best.t = t;
         best.normal = {0, side, 0};
         best.material = sh.material;
+        best.surface = nullptr;
       }
     }
     return;
@@ -87,6 +91,7 @@ void hit_shape(const Shape& sh, const Vec3& o, const Vec3& d, Hit& best) {
     best.t = t0;
     best.normal = rotate_y(axis(a0, ld[a0] > 0 ? -1 : 1), sh.yaw);
     best.material = sh.material;
+    best.surface = nullptr;
   }
 }
 
@@ -110,10 +115,29 @@ void hit_room(const Scene& s, const Vec3& o, const Vec3& d, Hit& best) {
     }
   }
   if (exit_box < 0 || reach <= kEps || (best.t >= 0 && best.t < reach)) return;
+  const Vec3 exit = o + d * reach;
+  for (const Box& w : s.openings)
+    if (exit.x >= w.lo.x && exit.x <= w.hi.x && exit.y >= w.lo.y && exit.y <= w.hi.y &&
+        exit.z >= w.lo.z && exit.z <= w.hi.z)
+      return;  // out of a window: nothing near
   best.t = reach;
   best.normal = axis(exit_axis, d[exit_axis] > 0 ? -1 : 1);
   best.material =
       exit_axis == 1 ? (d.y < 0 ? s.floor_material : s.ceiling_material) : s.wall_material;
+}
+
+void hit_mesh(const MeshInstance& m, const Vec3& o, const Vec3& d, Hit& best) {
+  // In the mesh's frame the ray keeps its parameter: t is the same distance in the world.
+  const double inv = 1.0 / m.scale;
+  const Vec3 lo_ = rotate_y(o - m.position, -m.yaw) * inv, ld = rotate_y(d, -m.yaw) * inv;
+  MeshHit h;
+  if (!m.mesh->intersect(lo_, ld, kEps, best.t > 0 ? best.t : 1e30, h)) return;
+  best.t = h.t;
+  best.normal = rotate_y(h.normal, m.yaw);
+  best.surface = &m.mesh->materials[size_t(h.material)];
+  best.has_uv = h.has_uv;
+  best.u = h.u;
+  best.v = h.v;
 }
 
 }  // namespace
@@ -122,6 +146,7 @@ Hit trace(const Scene& s, const Vec3& o, const Vec3& d) {
   Hit best;
   hit_room(s, o, d, best);
   for (const Shape& sh : s.shapes) hit_shape(sh, o, d, best);
+  for (const MeshInstance& m : s.meshes) hit_mesh(m, o, d, best);
   if (best.t > 0) best.position = o + d * best.t;
   return best;
 }
@@ -135,6 +160,14 @@ bool inside_room(const Scene& s, const Vec3& p, double m) {
 }
 
 bool inside_any_shape(const Scene& s, const Vec3& p, double m) {
+  for (const MeshInstance& mi : s.meshes) {
+    const Vec3 q = rotate_y(p - mi.position, -mi.yaw) * (1.0 / mi.scale);
+    const Vec3 lo = mi.mesh->lo(), hi = mi.mesh->hi();
+    const double mm = m / mi.scale;
+    if (q.x > lo.x - mm && q.x < hi.x + mm && q.y > lo.y - mm && q.y < hi.y + mm &&
+        q.z > lo.z - mm && q.z < hi.z + mm)
+      return true;
+  }
   for (const Shape& sh : s.shapes) {
     const Vec3 q = rotate_y(p - sh.center, -sh.yaw);
     if (sh.kind == ShapeKind::kSphere && length(q) < sh.half.x + m) return true;
@@ -149,8 +182,9 @@ bool inside_any_shape(const Scene& s, const Vec3& p, double m) {
 }
 
 Vec3 shade(const Scene& s, const Hit& hit, const Vec3& dir) {
-  const Material& m = s.materials[hit.material];
-  const Vec3 albedo = texture(m, hit.position, hit.normal);
+  const Material& m = hit.surface ? *hit.surface : s.materials[size_t(hit.material)];
+  const double uv[2] = {hit.u, hit.v};
+  const Vec3 albedo = texture(m, hit.position, hit.normal, hit.has_uv ? uv : nullptr);
   Vec3 out = albedo * s.ambient;
   const Vec3 p = hit.position + hit.normal * 1e-4;
   for (const Light& l : s.lights) {
@@ -230,7 +264,7 @@ Rendered render_view(const Scene& s, const CameraView& cam, const RenderOptions&
         for (int sx = 0; sx < n; ++sx) {
           const Vec3 d = camera_ray(cam, u + (sx + 0.5) / n, v + (sy + 0.5) / n, nullptr);
           const Hit hs = (n == 1) ? h : trace(s, cam.pose.position, d);
-          if (hs.t > 0) sum = sum + shade(s, hs, d);
+          sum = sum + (hs.t > 0 ? shade(s, hs, d) : s.sky);
         }
       sum = sum * (1.0 / (n * n));
       r.radiance.at<cv::Vec3f>(v, u) = {float(sum.x), float(sum.y), float(sum.z)};
@@ -251,7 +285,7 @@ Panorama render_panorama(const Scene& s, const Vec3& position, int width, const 
       const Vec3 d{std::cos(lat) * std::sin(lon), std::sin(lat), std::cos(lat) * std::cos(lon)};
       const Hit h = trace(s, position, d);
       p.distance.at<float>(v, u) = h.t > 0 && h.t < o.max_depth ? float(h.t) : 0.f;
-      const Vec3 c = h.t > 0 ? shade(s, h, d) : Vec3{};
+      const Vec3 c = h.t > 0 ? shade(s, h, d) : s.sky;
       p.radiance.at<cv::Vec3f>(v, u) = {float(c.x), float(c.y), float(c.z)};
     }
   });

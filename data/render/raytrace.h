@@ -9,9 +9,12 @@
 namespace camdepth::render {
 
 struct Hit {
-  double t = -1;  // distance along the (unit) ray; < 0: nothing hit
-  Vec3 normal;    // world frame, facing the ray
-  int material = -1;
+  double t = -1;                      // distance along the (unit) ray; < 0: nothing hit
+  Vec3 normal;                        // world frame, facing the ray
+  int material = -1;                  // in the scene's materials, when surface is null
+  const Material* surface = nullptr;  // a mesh's own material
+  double u = 0, v = 0;                // the mesh's texture coordinates, when has_uv
+  bool has_uv = false;
   Vec3 position;
 };
 

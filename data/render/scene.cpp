@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "data/render/mesh.h"
+#include "data/render/random.h"
 #include "data/render/raytrace.h"
 
 namespace camdepth::render {
@@ -12,14 +14,6 @@ double length(const Vec3& v) { return std::sqrt(dot(v, v)); }
 Vec3 normalize(const Vec3& v) { return v * (1.0 / std::max(length(v), 1e-12)); }
 
 namespace {
-
-using Rng = std::mt19937_64;
-
-double uniform(Rng& r, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(r);
-}
-int pick(Rng& r, int n) { return std::uniform_int_distribution<int>(0, n - 1)(r); }
-bool chance(Rng& r, double p) { return uniform(r, 0, 1) < p; }
 
 Vec3 hsv(double h, double s, double v) {
   const double c = v * s, x = c * (1 - std::abs(std::fmod(h / 60.0, 2) - 1)), m = v - c;
@@ -39,6 +33,8 @@ Vec3 hsv(double h, double s, double v) {
   const Vec3 srgb = rgb + Vec3{m, m, m};
   return {std::pow(srgb.x, 2.2), std::pow(srgb.y, 2.2), std::pow(srgb.z, 2.2)};  // to linear
 }
+
+}  // namespace
 
 // Interior palettes: muted walls, woods, fabrics, the odd saturated object.
 Material random_material(Rng& r, int kind) {
@@ -77,6 +73,8 @@ Material random_material(Rng& r, int kind) {
   m.scale = uniform(r, 0.1, 0.8);
   return m;
 }
+
+namespace {
 
 int add_material(Scene& s, const Material& m) {
   s.materials.push_back(m);
@@ -285,12 +283,26 @@ Vec3 point_on(const Shape& shape, Rng& rng) {
           shape.center.z - sn * lx + c * lz};
 }
 
+// A point on the upper part of a placed catalogue piece.
+Vec3 point_on(const MeshInstance& m, Rng& rng) {
+  const Vec3 lo = m.mesh->lo(), hi = m.mesh->hi();
+  const Vec3 local{uniform(rng, lo.x, hi.x) * 0.8, lo.y + (hi.y - lo.y) * uniform(rng, 0.3, 1.0),
+                   uniform(rng, lo.z, hi.z) * 0.8};
+  const double c = std::cos(m.yaw), sn = std::sin(m.yaw);
+  return m.position +
+         Vec3{c * local.x + sn * local.z, local.y, -sn * local.x + c * local.z} * m.scale;
+}
+
 // Arm's-length views of furniture, as a hand-held camera or a manipulator sees a table top or
 // a shelf: the camera 0.25-1.2 m from a point on a shape, mostly looking down at it.
 bool sample_close_pose(const Scene& s, Rng& rng, Pose& p) {
-  if (s.shapes.empty()) return false;
+  const int targets = int(s.shapes.size() + s.meshes.size());
+  if (targets == 0) return false;
   for (int tries = 0; tries < 100; ++tries) {
-    const Vec3 target = point_on(s.shapes[size_t(pick(rng, int(s.shapes.size())))], rng);
+    const int t = pick(rng, targets);
+    const Vec3 target = t < int(s.shapes.size())
+                            ? point_on(s.shapes[size_t(t)], rng)
+                            : point_on(s.meshes[size_t(t) - s.shapes.size()], rng);
     const double distance = uniform(rng, 0.25, 1.2);
     p.yaw = uniform(rng, -M_PI, M_PI);
     p.pitch = -uniform(rng, -0.15, 1.1);

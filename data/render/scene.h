@@ -5,6 +5,8 @@
 // y up, z forward, metres.
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
 #include <random>
 #include <vector>
 
@@ -22,13 +24,16 @@ double dot(const Vec3& a, const Vec3& b);
 Vec3 normalize(const Vec3& v);
 double length(const Vec3& v);
 
-enum class Pattern { kSolid, kChecker, kStripes, kTiles, kNoise, kWood };
+enum class Pattern { kSolid, kChecker, kStripes, kTiles, kNoise, kWood, kImage };
 
 struct Material {
   Vec3 base, second;  // linear RGB albedo
   Pattern pattern = Pattern::kSolid;
-  double scale = 0.5;  // metres per pattern period
+  double scale = 0.5;  // metres per pattern period (an image: its width on the surface)
+  double scale_v = 0;  // an image's height on the surface; 0: as scale
   double specular = 0.05, shininess = 20;
+  double opacity = 1;                    // meshes' glass: below 0.5 it is left out of the geometry
+  std::shared_ptr<const cv::Mat> image;  // kImage: 8-bit sRGB, RGB order, tiled
 };
 
 enum class ShapeKind { kBox, kCylinder, kSphere };
@@ -50,16 +55,32 @@ struct Box {
   Vec3 lo, hi;
 };
 
+class Mesh;
+// A catalogue piece standing in the room: its mesh (bottom centre at the origin) placed at
+// `position`, turned by `yaw` about the vertical and scaled by `scale`.
+struct MeshInstance {
+  std::shared_ptr<const Mesh> mesh;
+  Vec3 position;
+  double yaw = 0, scale = 1;
+  int piece = -1;  // index in the catalogue
+};
+
 struct Scene {
   std::vector<Box> room;  // interior is the union of these boxes
   int floor_material = 0, ceiling_material = 1, wall_material = 2;
   std::vector<Material> materials;
   std::vector<Shape> shapes;
+  std::vector<MeshInstance> meshes;
+  std::vector<Box> openings;  // windows: a ray leaving the room through one sees the sky
   std::vector<Light> lights;
   Vec3 ambient;
+  Vec3 sky;  // radiance where no surface is hit
 };
 
 Scene generate_scene(uint64_t seed);
+
+// A procedural material: kind 0 paint (walls, ceilings), 1 flooring, 2 wood, 3 anything.
+Material random_material(std::mt19937_64& r, int kind);
 
 // Camera pose: position, and yaw / pitch / roll in radians (pitch > 0 looks up).
 struct Pose {

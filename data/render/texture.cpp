@@ -1,5 +1,6 @@
 #include "data/render/texture.h"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -27,6 +28,31 @@ double smooth_noise(double x, double y) {
 
 Vec3 mix(const Vec3& a, const Vec3& b, double t) { return a * (1 - t) + b * t; }
 
+double srgb_to_linear(int v) {
+  static const std::array<double, 256> table = [] {
+    std::array<double, 256> t{};
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0;
+      t[size_t(i)] = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+    }
+    return t;
+  }();
+  return table[size_t(v)];
+}
+
+// Bilinear, tiled; v = 0 is the image's bottom row as in OBJ texture coordinates.
+Vec3 sample_image(const cv::Mat& image, double u, double v) {
+  const int w = image.cols, h = image.rows;
+  const double x = (u - std::floor(u)) * w - 0.5, y = (1 - (v - std::floor(v))) * h - 0.5;
+  const double fx = std::floor(x), fy = std::floor(y), tx = x - fx, ty = y - fy;
+  auto at = [&](int xi, int yi) {
+    const cv::Vec3b& p = image.at<cv::Vec3b>(((yi % h) + h) % h, ((xi % w) + w) % w);
+    return Vec3{srgb_to_linear(p[0]), srgb_to_linear(p[1]), srgb_to_linear(p[2])};
+  };
+  const int ix = int(fx), iy = int(fy);
+  return mix(mix(at(ix, iy), at(ix + 1, iy), tx), mix(at(ix, iy + 1), at(ix + 1, iy + 1), tx), ty);
+}
+
 }  // namespace
 
 double value_noise(double x, double y, int octaves) {
@@ -41,7 +67,8 @@ double value_noise(double x, double y, int octaves) {
   return sum / norm;
 }
 
-Vec3 texture(const Material& m, const Vec3& p, const Vec3& n) {
+Vec3 texture(const Material& m, const Vec3& p, const Vec3& n, const double* uv) {
+  if (m.pattern == Pattern::kImage && m.image && uv) return sample_image(*m.image, uv[0], uv[1]);
   // Project onto the plane facing the dominant normal axis.
   double u, v;
   if (std::abs(n.y) > std::abs(n.x) && std::abs(n.y) > std::abs(n.z)) {
@@ -54,9 +81,13 @@ Vec3 texture(const Material& m, const Vec3& p, const Vec3& n) {
     u = p.x;
     v = p.y;
   }
+  if (m.pattern == Pattern::kImage && m.image)
+    return sample_image(*m.image, u / m.scale, v / (m.scale_v > 0 ? m.scale_v : m.scale));
   u /= m.scale;
   v /= m.scale;
   switch (m.pattern) {
+    case Pattern::kImage:  // an image that did not load: its colour
+      return m.base;
     case Pattern::kSolid:
       return mix(m.base, m.second, 0.15 * value_noise(u * 4, v * 4, 2));
     case Pattern::kChecker:

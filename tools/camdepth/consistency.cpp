@@ -57,10 +57,7 @@ double median_ratio(const cv::Mat& pred, const cv::Mat& gt, const eval::Protocol
 }
 
 cv::Mat predicted_depth(Engine& engine, const data::Sample& s) {
-  const Prediction pr = engine.predict(s.rgb, s.k);
-  cv::Mat depth;
-  cv::max(pr.inverse_depth, 1e-6, depth);
-  return 1.0 / depth;
+  return eval::depth_from_inverse(engine.predict(s.rgb, s.k).inverse_depth);
 }
 
 struct CameraStats {

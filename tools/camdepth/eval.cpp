@@ -47,10 +47,7 @@ int eval(const Args& a) {
   const size_t n = std::min(limit, ds->size());
   for (size_t i = 0; i < n; ++i) {
     const data::Sample s = ds->get(i);
-    const Prediction pr = engine->predict(s.rgb, s.k);
-    cv::Mat depth;
-    cv::max(pr.inverse_depth, 1e-6, depth);
-    depth = 1.0 / depth;
+    const cv::Mat depth = eval::depth_from_inverse(engine->predict(s.rgb, s.k).inverse_depth);
     eval::Metrics m;
     if (eval::image_metrics(depth, s.depth, p, m)) {
       acc.add(s.camera, m);

@@ -37,13 +37,19 @@ const char* kUsage = R"(usage:
   camdepth model info M.safetensors [--size WxH]
   camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
                  [--f MIN,MAX | --hfov MIN,MAX] [--pp JITTER] [--spp N] [--threads N]
-                 [--panorama WIDTH] [--close FRACTION] [--depth-exr] [--no-depth-png]
+                 [--panorama WIDTH] [--close FRACTION] [--furnished FRACTION]
+                 [--room kitchen|living-room|bedroom|office|bathroom|corridor]
+                 [--depth-exr] [--no-depth-png] [--sheet FILE.png]
   camdepth eval --model M --data KIND:PATH [--preset nyu|kitti|none] [--min-depth A]
                 [--max-depth B] [--crop none|eigen|garg] [--limit N] [--device D]
                 [--longest-side N] [--constant-depth M] [--json F] [--markdown F]
   camdepth consistency --model M --data KIND:PATH [--limit N] [--min-depth A] [--max-depth B]
                        [--device D] [--json F] [--markdown F]
   camdepth compare INVERSE_DEPTH.exr --reference DISPARITY.png
+  camdepth depth-stats --data [NAME=]KIND:PATH [--data ...] [--limit N] [--min-depth A]
+                       [--max-depth B] [--plot FILE.png] [--json F] [--markdown F] [--title T]
+  camdepth plot-training --log RUN/log.jsonl [--log ...] [--label NAME ...] --out FILE.png
+                         [--smooth N] [--title T]
 )";
 
 std::pair<int, int> parse_size(const std::string& s) {
@@ -176,6 +182,8 @@ int run(int argc, char** argv) {
   if (cmd == "synth") return synth(Args(argc, argv, 2, {"depth-exr", "no-depth-png"}));
   if (cmd == "eval") return eval(Args(argc, argv, 2, {}));
   if (cmd == "consistency") return consistency(Args(argc, argv, 2, {}));
+  if (cmd == "depth-stats") return depth_stats(Args(argc, argv, 2, {}));
+  if (cmd == "plot-training") return plot_training(Args(argc, argv, 2, {}));
   if (cmd == "compare") return compare(Args(argc, argv, 2, {}));
   if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "init")
     return model_init(Args(argc, argv, 3, {"f16"}));

@@ -1,17 +1,20 @@
-// camdepth synth: renders RGB-D views of procedural scenes into the generic layout.
+// camdepth synth: renders RGB-D views of procedural or furnished rooms into the generic layout.
 #include "data/synth.h"
 
 #include <chrono>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "data/generic.h"
+#include "eval/plot.h"
 #include "tools/camdepth/commands.h"
 
 namespace camdepth::cli {
 
 int synth(const Args& a) {
   a.only({"out", "scenes", "views", "seed", "sizes", "f", "hfov", "pp", "spp", "threads",
-          "panorama", "close"});
+          "panorama", "close", "furnished", "room", "sheet"});
   const std::string out = a.need("out");
   data::WriteOptions write;
   write.depth_exr = a.flag("depth-exr");
@@ -44,11 +47,23 @@ int synth(const Args& a) {
   if (a.has("threads")) o.render.threads = static_cast<int>(a.number("threads"));
   if (a.has("close")) o.close_views = a.number("close");
   if (!(o.close_views >= 0 && o.close_views <= 1)) throw UsageError("--close is a fraction 0..1");
+  if (a.has("room")) {
+    o.room = render::parse_room_kind(a.get("room"));
+    if (!o.room) throw UsageError("--room is one of " + render::room_kind_names());
+    o.furnished = 1;
+  }
+  if (a.has("furnished")) o.furnished = a.number("furnished");
+  if (!(o.furnished >= 0 && o.furnished <= 1)) throw UsageError("--furnished is a fraction 0..1");
+  data::check_synth_options(o, "--furnished");
   const int panorama = a.has("panorama") ? static_cast<int>(a.number("panorama")) : 0;
   if (o.render.samples_per_axis < 1 || o.render.samples_per_axis > 8)
     throw UsageError("--spp is 1..8");
   if (panorama != 0 && panorama < 64) throw UsageError("--panorama width must be >= 64");
 
+  // --sheet: the first views, RGB beside their depth, for a look at what was rendered.
+  constexpr int kSheetViews = 8;
+  std::vector<cv::Mat> sheet;
+  std::vector<std::string> captions;
   const auto start = std::chrono::steady_clock::now();
   int count = 0;
   for (int s = 0; s < scenes; ++s)
@@ -61,10 +76,22 @@ int synth(const Args& a) {
           panorama > 0 ? data::render_panorama_sample(scene_seed, v, cam, panorama, o)
                        : data::render_sample(scene_seed, v, cam, o);
       data::write_generic(out, view.sample, view.normals, write);
+      if (a.has("sheet") && count < kSheetViews) {
+        cv::Mat bgr;
+        cv::cvtColor(view.sample.rgb, bgr, cv::COLOR_RGB2BGR);
+        sheet.push_back(bgr);
+        sheet.push_back(eval::colour_depth(view.sample.depth, 0.3, 10));
+        captions.push_back(view.sample.name + ", f " + std::to_string(std::lround(cam.k.fx)) +
+                           " px");
+        captions.push_back("depth 0.3 (red) - 10 m (blue)");
+      }
       ++count;
     }
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (a.has("sheet") &&
+      !cv::imwrite(a.get("sheet"), eval::draw_sheet(sheet, captions, 4, {256, 192})))
+    throw std::runtime_error("cannot write " + a.get("sheet"));
   std::cout << "rendered " << count << " views into " << out << " in " << secs << " s ("
             << count / secs << " images/s)\n";
   return 0;

@@ -6,10 +6,14 @@
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
-#        [--imagenet]
+#        [--imagenet] [--furnished F] [--close C]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
+# --furnished F: a fraction F of the rendered scenes are rooms furnished from Sweet Home 3D's
+# catalogue (issue 15); --close C: a fraction C of the viewpoints are close views of furniture.
+# Every 500 steps the checkpoint is validated on the held-out real sources (all four with
+# --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
 # points elsewhere. A killed run resumes from its last checkpoint when started again with the
 # same RUN_DIR. The model is RUN_DIR/model.safetensors; RUN_DIR/log.jsonl has every step.
@@ -22,7 +26,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=()
+balance=() furnished=0 close=0
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -33,6 +37,8 @@ while [[ $# -gt 0 ]]; do
     --renders-only)
       real_data=() steps=2400
       if [[ ${2:-} =~ ^[0-9]+$ ]]; then steps=$2; shift; fi ;;
+    --furnished) furnished=${2:?--furnished needs a fraction}; shift ;;
+    --close) close=${2:?--close needs a fraction}; shift ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
@@ -42,8 +48,19 @@ for f in "$encoder" "$real/sun3d_xtion" "$real/realsense_f200_apc"; do
   [[ -e $f ]] || { echo "real_camera_model.sh: $f is missing" >&2; exit 2; }
 done
 render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
+[[ $furnished == 0 ]] || render+="&furnished=$furnished"
+[[ $close == 0 ]] || render+="&close=$close"
+validate=(--validate "sun3d-fragment-2=generic:$real/sun3d_xtion?prefix=frag2_"
+  --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
+if [[ ${#real_data[@]} -eq 0 ]]; then
+  validate+=(--validate "sun3d-fragment-1=generic:$real/sun3d_xtion?prefix=frag1_"
+    --validate "realsense-f200=generic:$real/realsense_f200_apc")
+fi
+validate_every=500
+if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
 "$bin/camdepth-train" --arch "$arch" --init-encoder "$encoder" "${balance[@]}" \
   --data "$render" --data "$render" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range 1,1.5 --render-augment 0.5 --lr 2e-4 --warmup 200 --schedule cosine \
-  --steps "$steps" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run"
+  --steps "$steps" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" \
+  "${validate[@]}" --validate-every "$validate_every"

@@ -1,0 +1,390 @@
+#include "data/render/furnish.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "data/render/random.h"
+#include "data/render/raytrace.h"
+
+namespace camdepth::render {
+namespace {
+
+// Floor plans in metres (width, depth ranges), in the order of RoomKind.
+struct RoomSize {
+  double width[2], depth[2];
+};
+constexpr RoomSize kRoomSizes[] = {{{2.4, 5}, {2.4, 5}},     {{3.5, 7}, {3.5, 7}},
+                                   {{2.8, 5}, {3, 5}},       {{2.8, 6}, {3, 6}},
+                                   {{1.8, 3.5}, {1.8, 3.5}}, {{1.2, 2.2}, {4, 10}}};
+
+constexpr const char* kKindNames[] = {"kitchen", "living-room", "bedroom",
+                                      "office",  "bathroom",    "corridor"};
+
+enum class Role { kNone, kFloor, kTable, kChair, kWallMounted, kSmall, kDoor, kWindow };
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool has(const std::string& haystack, std::initializer_list<const char*> needles) {
+  for (const char* n : needles)
+    if (haystack.find(n) != std::string::npos) return true;
+  return false;
+}
+
+// What a piece can be in a room, from its category, size and name.
+Role role_of(const FurniturePiece& p) {
+  const std::string name = lower(p.name);
+  if (p.door_or_window || p.category == "Doors and windows") {
+    if (has(name, {"garage", "elevator", "shutter", "screen"})) return Role::kNone;
+    if (has(name, {"window"})) return Role::kWindow;
+    if (has(name, {"door"})) return Role::kDoor;
+    return Role::kNone;
+  }
+  if (has(p.category, {"Characters", "Vehicles", "Exterior", "Staircases", "Lights"}))
+    return Role::kNone;
+  // Cooktops, trays and sinks to build in are flat: they belong on counters, not the floor.
+  const bool flat = p.height < 0.15 && std::max(p.width, p.depth) <= 1.0 && p.category == "Kitchen";
+  if (flat || (std::max(p.width, p.depth) <= 0.5 && p.height <= 0.6 && p.elevation < 0.3))
+    return has(name, {"plug", "switch", "socket"}) ? Role::kNone : Role::kSmall;
+  if (p.elevation >= 0.3) return Role::kWallMounted;
+  if (has(name, {"chair", "stool"}) && !has(name, {"armchair", "deck", "relax"}))
+    return Role::kChair;
+  if (has(name, {"table", "desk"}) && !has(name, {"bedside", "pool", "football"}))
+    return Role::kTable;
+  return Role::kFloor;
+}
+
+// Pieces that hold things on top at a height people use.
+bool holds_things(const FurniturePiece& p, double top) {
+  if (top < 0.35 || top > 1.3 || p.width * p.depth < 0.15) return false;
+  return !has(lower(p.name), {"bed", "sofa", "couch", "armchair", "toilet", "bath", "shower",
+                              "piano", "guitar", "plant", "lamp", "chair", "stool", "bench"});
+}
+
+struct Categories {
+  std::vector<const char*> main, small;
+};
+
+Categories categories_of(RoomKind k) {
+  switch (k) {
+    case RoomKind::kKitchen:
+      return {{"Kitchen"}, {"Kitchen", "Miscellaneous"}};
+    case RoomKind::kLivingRoom:
+      return {{"Living room"}, {"Living room", "Miscellaneous"}};
+    case RoomKind::kBedroom:
+      return {{"Bedroom"}, {"Bedroom", "Living room", "Miscellaneous"}};
+    case RoomKind::kOffice:
+      return {{"Office"}, {"Office", "Miscellaneous"}};
+    case RoomKind::kBathroom:
+      return {{"Bathroom"}, {"Bathroom"}};
+    default:
+      return {{"Living room", "Miscellaneous"}, {"Miscellaneous"}};
+  }
+}
+
+struct Aabb {
+  Vec3 lo, hi;
+  bool overlaps(const Aabb& o, double margin) const {
+    return lo.x < o.hi.x - margin && o.lo.x < hi.x - margin && lo.y < o.hi.y - margin &&
+           o.lo.y < hi.y - margin && lo.z < o.hi.z - margin && o.lo.z < hi.z - margin;
+  }
+};
+
+// A wall of the room seen from inside: it starts at `origin`, runs along `along` for
+// `length` metres, and `inward` points into the room.
+struct Wall {
+  Vec3 origin, along, inward;
+  double length;
+  double yaw() const { return std::atan2(inward.x, inward.z); }  // a piece's front faces inward
+};
+
+class Planner {
+ public:
+  Planner(Scene& scene, const FurnitureCatalog& catalog, Rng& rng, RoomKind kind)
+      : scene_(scene), catalog_(catalog), rng_(rng), kind_(kind) {
+    const Categories c = categories_of(kind);
+    const auto& pieces = catalog.pieces();
+    for (size_t i = 0; i < pieces.size(); ++i) {
+      const Role role = role_of(pieces[i]);
+      const bool main = in(pieces[i].category, c.main), small = in(pieces[i].category, c.small);
+      if (role == Role::kDoor || role == Role::kWindow || (role == Role::kSmall ? small : main))
+        pools_[int(role)].push_back(i);
+      // Chairs come from every room: a kitchen table takes dining chairs.
+      if (role == Role::kChair && !main) pools_[int(Role::kChair)].push_back(i);
+    }
+    const Box& r = scene.room[0];
+    walls_ = {Wall{{r.lo.x, 0, r.lo.z}, {1, 0, 0}, {0, 0, 1}, r.hi.x - r.lo.x},
+              Wall{{r.hi.x, 0, r.hi.z}, {-1, 0, 0}, {0, 0, -1}, r.hi.x - r.lo.x},
+              Wall{{r.lo.x, 0, r.hi.z}, {0, 0, -1}, {1, 0, 0}, r.hi.z - r.lo.z},
+              Wall{{r.hi.x, 0, r.lo.z}, {0, 0, 1}, {-1, 0, 0}, r.hi.z - r.lo.z}};
+  }
+
+  void furnish() {
+    const bool corridor = kind_ == RoomKind::kCorridor;
+    const int doors = corridor ? 2 + pick(rng_, 2) : 1 + (chance(rng_, 0.25) ? 1 : 0);
+    for (int i = 0; i < doors; ++i) openings_in_walls(Role::kDoor);
+    const int windows = kind_ == RoomKind::kBathroom || corridor ? pick(rng_, 2) : pick(rng_, 3);
+    for (int i = 0; i < windows; ++i) openings_in_walls(Role::kWindow);
+    if (kind_ == RoomKind::kKitchen || chance(rng_, 0.3)) {
+      const int mounted = kind_ == RoomKind::kKitchen ? 2 + pick(rng_, 5) : 1 + pick(rng_, 2);
+      for (int i = 0; i < mounted; ++i) against_wall(Role::kWallMounted, pick_wall(), -1);
+    }
+    std::vector<int> order{0, 1, 2, 3};
+    std::shuffle(order.begin(), order.end(), rng_);
+    for (int w : order) line_wall(walls_[size_t(w)]);
+    if (!corridor) centre_pieces();
+    put_things_on_tops();
+  }
+
+ private:
+  static bool in(const std::string& category, const std::vector<const char*>& list) {
+    for (const char* c : list)
+      if (category == c) return true;
+    return false;
+  }
+
+  const Wall& pick_wall() { return walls_[size_t(pick(rng_, 4))]; }
+
+  int pick_piece(Role role) {
+    const auto& pool = pools_[int(role)];
+    return pool.empty() ? -1 : int(pool[size_t(pick(rng_, int(pool.size())))]);
+  }
+
+  // World box of piece `i` standing at `position` turned by `yaw`.
+  Aabb box_of(size_t i, const Vec3& position, double yaw) const {
+    const FurniturePiece& p = catalog_.pieces()[i];
+    const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
+    const double hx = 0.5 * (c * p.width + s * p.depth), hz = 0.5 * (s * p.width + c * p.depth);
+    return {{position.x - hx, position.y, position.z - hz},
+            {position.x + hx, position.y + p.height, position.z + hz}};
+  }
+
+  bool inside_room(const Aabb& b, double margin) const {
+    const Box& r = scene_.room[0];
+    return b.lo.x >= r.lo.x - margin && b.hi.x <= r.hi.x + margin && b.lo.z >= r.lo.z - margin &&
+           b.hi.z <= r.hi.z + margin && b.hi.y <= r.hi.y;
+  }
+
+  // Places piece `i` if it fits: inside the room, clear of everything placed (but `host`, the
+  // piece it stands on). Returns the instance's index or -1.
+  int place(size_t i, const Vec3& position, double yaw, double wall_margin, int host = -1) {
+    const Aabb box = box_of(i, position, yaw);
+    if (!inside_room(box, wall_margin)) return -1;
+    for (size_t k = 0; k < placed_.size(); ++k)
+      if (int(k) != host && box.overlaps(placed_[k], 0.005)) return -1;
+    std::shared_ptr<const Mesh> mesh;
+    try {
+      mesh = catalog_.mesh(i);
+    } catch (const std::exception&) {
+      return -1;  // a model that cannot be read: the room does without it
+    }
+    scene_.meshes.push_back({mesh, position, yaw, 1.0, int(i)});
+    placed_.push_back(box);
+    return int(scene_.meshes.size()) - 1;
+  }
+
+  // A piece with its back against `wall`, centred `at` metres along it (< 0: anywhere).
+  int against_wall(Role role, const Wall& wall, double at) {
+    const int i = pick_piece(role);
+    if (i < 0) return -1;
+    const FurniturePiece& p = catalog_.pieces()[size_t(i)];
+    if (p.width + 0.1 > wall.length) return -1;
+    if (at < 0) at = uniform(rng_, 0.05 + p.width / 2, wall.length - 0.05 - p.width / 2);
+    const Vec3 position = wall.origin + wall.along * at + wall.inward * (p.depth / 2 + 0.01) +
+                          Vec3{0, p.elevation, 0};
+    return place(size_t(i), position, wall.yaw(), 0.0);
+  }
+
+  // A door or window set into a wall (half its depth in the wall); a window opens the wall
+  // to the sky and lets daylight in.
+  void openings_in_walls(Role role) {
+    const int i = pick_piece(role);
+    if (i < 0) return;
+    const FurniturePiece& p = catalog_.pieces()[size_t(i)];
+    const Wall& wall = pick_wall();
+    if (p.width + 0.3 > wall.length || p.elevation + p.height > scene_.room[0].hi.y) return;
+    const double at = uniform(rng_, 0.15 + p.width / 2, wall.length - 0.15 - p.width / 2);
+    const Vec3 centre = wall.origin + wall.along * at + Vec3{0, p.elevation, 0};
+    if (place(size_t(i), centre, wall.yaw(), p.depth) < 0 || role != Role::kWindow) return;
+    const Vec3 a =
+        centre - wall.along * (0.4 * p.width) + Vec3{0, 0.1 * p.height, 0} - wall.inward * 0.05;
+    const Vec3 b =
+        centre + wall.along * (0.4 * p.width) + Vec3{0, 0.9 * p.height, 0} + wall.inward * 0.05;
+    scene_.openings.push_back({{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
+                               {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}});
+    const double sun = uniform(rng_, 6, 25);
+    scene_.lights.push_back({centre - wall.inward * uniform(rng_, 1.0, 2.5) +
+                                 Vec3{0, p.height * uniform(rng_, 0.8, 1.6), 0},
+                             Vec3{1.0, 0.97, 0.92} * sun});
+  }
+
+  // Pieces side by side along a wall, as kitchens and living rooms are lined; a wall is
+  // mostly full, with gaps where doors and mounted pieces are.
+  void line_wall(const Wall& wall) {
+    const bool kitchen = kind_ == RoomKind::kKitchen;
+    double cursor = uniform(rng_, 0.02, kitchen ? 0.2 : 0.6);
+    for (int tries = 0; tries < 40 && cursor < wall.length - 0.25; ++tries) {
+      const int i = fitting_piece(chance(rng_, 0.15) ? Role::kTable : Role::kFloor,
+                                  wall.length - 0.02 - cursor);
+      if (i < 0) break;
+      const FurniturePiece& p = catalog_.pieces()[size_t(i)];
+      const Vec3 position =
+          wall.origin + wall.along * (cursor + p.width / 2) + wall.inward * (p.depth / 2 + 0.01);
+      if (place(size_t(i), position, wall.yaw(), 0.0) >= 0) {
+        cursor += p.width + (kitchen && chance(rng_, 0.7) ? 0.0 : uniform(rng_, 0.02, 0.5));
+      } else {
+        cursor += uniform(rng_, 0.1, 0.3);  // a door or a mounted piece: move past it
+      }
+    }
+  }
+
+  // A piece of `role` at most `width` wide, or -1 when a few draws find none.
+  int fitting_piece(Role role, double width) {
+    for (int draw = 0; draw < 8; ++draw) {
+      const int i = pick_piece(role);
+      if (i >= 0 && catalog_.pieces()[size_t(i)].width <= width) return i;
+    }
+    return -1;
+  }
+
+  // A table with chairs round it, and a free-standing piece or two.
+  void centre_pieces() {
+    const Box& r = scene_.room[0];
+    const int tables = kind_ == RoomKind::kBathroom  ? 0
+                       : kind_ == RoomKind::kBedroom ? pick(rng_, 2)
+                                                     : 1 + pick(rng_, 2);
+    for (int t = 0; t < tables; ++t) {
+      const int i = pick_piece(Role::kTable);
+      if (i < 0) break;
+      const FurniturePiece& p = catalog_.pieces()[size_t(i)];
+      const double yaw =
+          pick(rng_, 4) * M_PI / 2 + (chance(rng_, 0.2) ? uniform(rng_, -0.4, 0.4) : 0);
+      const Vec3 position{uniform(rng_, r.lo.x + 0.6, r.hi.x - 0.6), 0,
+                          uniform(rng_, r.lo.z + 0.6, r.hi.z - 0.6)};
+      if (place(size_t(i), position, yaw, 0.0) < 0) continue;
+      const int chairs = p.height < 0.9 ? pick(rng_, 5) : 0;
+      for (int c = 0; c < chairs; ++c) chair_at(position, yaw, p, c);
+    }
+    const int loose = 1 + pick(rng_, 3);
+    for (int k = 0; k < loose; ++k) {
+      const int i = pick_piece(Role::kFloor);
+      if (i < 0) break;
+      place(
+          size_t(i),
+          {uniform(rng_, r.lo.x + 0.4, r.hi.x - 0.4), 0, uniform(rng_, r.lo.z + 0.4, r.hi.z - 0.4)},
+          uniform(rng_, -M_PI, M_PI), 0.0);
+    }
+  }
+
+  // Chair `side` (0-3: front, back, left, right of the table) facing the table.
+  void chair_at(const Vec3& table, double yaw, const FurniturePiece& t, int side) {
+    const int i = pick_piece(Role::kChair);
+    if (i < 0) return;
+    const FurniturePiece& c = catalog_.pieces()[size_t(i)];
+    const Vec3 local_dir = side == 0   ? Vec3{0, 0, 1}
+                           : side == 1 ? Vec3{0, 0, -1}
+                           : side == 2 ? Vec3{-1, 0, 0}
+                                       : Vec3{1, 0, 0};
+    const double reach = (side < 2 ? t.depth : t.width) / 2 + c.depth / 2 - 0.12;
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    const Vec3 dir{cy * local_dir.x + sy * local_dir.z, 0, -sy * local_dir.x + cy * local_dir.z};
+    place(size_t(i), table + dir * reach, std::atan2(-dir.x, -dir.z), 0.0);
+  }
+
+  void put_things_on_tops() {
+    const size_t hosts = scene_.meshes.size();
+    for (size_t h = 0; h < hosts; ++h) {
+      const MeshInstance host = scene_.meshes[h];
+      const FurniturePiece& p = catalog_.pieces()[size_t(host.piece)];
+      const double top = p.drop_on_top >= 0 ? p.drop_on_top : p.height;
+      if (p.elevation > 0 || !holds_things(p, top)) continue;
+      const int items = pick(rng_, 5);
+      const double cy = std::cos(host.yaw), sy = std::sin(host.yaw);
+      for (int k = 0; k < items; ++k) {
+        const int i = pick_piece(Role::kSmall);
+        if (i < 0) return;
+        const FurniturePiece& s = catalog_.pieces()[size_t(i)];
+        const double room_x = (p.width - s.width) / 2 - 0.03,
+                     room_z = (p.depth - s.depth) / 2 - 0.03;
+        if (room_x < 0 || room_z < 0) continue;
+        const double lx = uniform(rng_, -room_x, room_x), lz = uniform(rng_, -room_z, room_z);
+        const Vec3 position = host.position + Vec3{cy * lx + sy * lz, top, -sy * lx + cy * lz};
+        place(size_t(i), position, host.yaw + pick(rng_, 4) * M_PI / 2 + uniform(rng_, -0.3, 0.3),
+              0.0, int(h));
+      }
+    }
+  }
+
+  Scene& scene_;
+  const FurnitureCatalog& catalog_;
+  Rng& rng_;
+  RoomKind kind_;
+  std::vector<size_t> pools_[8];
+  std::array<Wall, 4> walls_;
+  std::vector<Aabb> placed_;
+};
+
+// A photographic texture of `category` as a material, or a procedural one.
+Material surface_material(Rng& r, const std::vector<SurfaceTexture>& textures, const char* category,
+                          double photo_chance, int procedural_kind) {
+  std::vector<const SurfaceTexture*> pool;
+  for (const SurfaceTexture& t : textures)
+    if (t.category == category) pool.push_back(&t);
+  if (pool.empty() || !chance(r, photo_chance)) return random_material(r, procedural_kind);
+  const SurfaceTexture& t = *pool[size_t(pick(r, int(pool.size())))];
+  Material m;
+  m.pattern = Pattern::kImage;
+  m.image = t.image;
+  m.scale = t.width;
+  m.scale_v = t.height;
+  m.base = m.second = {0.5, 0.5, 0.5};
+  m.specular = uniform(r, 0.02, 0.15);
+  return m;
+}
+
+}  // namespace
+
+const char* room_kind_name(RoomKind kind) { return kKindNames[int(kind)]; }
+
+std::optional<RoomKind> parse_room_kind(const std::string& name) {
+  for (int k = 0; k < int(RoomKind::kCount); ++k)
+    if (name == kKindNames[k]) return RoomKind(k);
+  return std::nullopt;
+}
+
+std::string room_kind_names() {
+  std::string out;
+  for (const char* name : kKindNames) out += (out.empty() ? "" : ", ") + std::string(name);
+  return out;
+}
+
+Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCatalog& catalog,
+                               const std::vector<SurfaceTexture>& textures) {
+  Rng r(seed * 0xD1B54A32D192ED03ull + uint64_t(kind) * 0x94D049BB133111EBull + 7);
+  Scene s;
+  s.materials.push_back(surface_material(r, textures, "Floor", 0.8, 1));
+  s.materials.push_back(random_material(r, 0));  // ceiling: paint
+  s.materials.back().base = s.materials.back().base * 1.1;
+  s.materials.push_back(surface_material(r, textures, "Wall", 0.3, 0));
+  const double height = uniform(r, 2.4, 3.0);
+  const RoomSize& size = kRoomSizes[int(kind)];
+  const double w = uniform(r, size.width[0], size.width[1]);
+  const double d = uniform(r, size.depth[0], size.depth[1]);
+  s.room.push_back({{-w / 2, 0, -d / 2}, {w / 2, height, d / 2}});
+  const double warmth = uniform(r, -0.15, 0.15);
+  const int lights = 1 + pick(r, 3);
+  for (int i = 0; i < lights; ++i)
+    s.lights.push_back({{uniform(r, -w / 2 + 0.3, w / 2 - 0.3), height - uniform(r, 0.05, 0.4),
+                         uniform(r, -d / 2 + 0.3, d / 2 - 0.3)},
+                        Vec3{1 + warmth, 1, 1 - warmth} * uniform(r, 1.5, 6.0)});
+  const double amb = uniform(r, 0.04, 0.15);
+  s.ambient = {amb * (1 + warmth), amb, amb * (1 - warmth)};
+  s.sky = Vec3{0.75, 0.85, 1.0} * uniform(r, 0.6, 2.0);
+  Planner(s, catalog, r, kind).furnish();
+  return s;
+}
+
+}  // namespace camdepth::render

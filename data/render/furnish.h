@@ -1,0 +1,24 @@
+#pragma once
+// Rooms furnished like real ones from Sweet Home 3D's catalogue: a kitchen, living room,
+// bedroom, office, bathroom or corridor, its pieces against the walls and on the floor without
+// intersecting, things on tables and counters, doors and windows in the walls with daylight
+// behind them, photographic floors and walls.
+#include <optional>
+#include <string>
+
+#include "data/render/catalog.h"
+
+namespace camdepth::render {
+
+enum class RoomKind { kKitchen, kLivingRoom, kBedroom, kOffice, kBathroom, kCorridor, kCount };
+
+const char* room_kind_name(RoomKind kind);  // "kitchen", "living-room", ...
+std::optional<RoomKind> parse_room_kind(const std::string& name);
+std::string room_kind_names();  // "kitchen, living-room, ..." for messages
+
+// Deterministic for (seed, kind) and the catalogue. `textures` may be empty: the surfaces are
+// procedural then. Pieces whose model cannot be read are skipped.
+Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCatalog& catalog,
+                               const std::vector<SurfaceTexture>& textures);
+
+}  // namespace camdepth::render

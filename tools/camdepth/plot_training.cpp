@@ -1,0 +1,106 @@
+// camdepth plot-training: the curves of camdepth-train's logs as a PNG: the loss (a moving
+// mean) over steps, and each validation set's abs.rel over steps where the runs validated.
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "eval/plot.h"
+#include "tools/camdepth/commands.h"
+
+namespace camdepth::cli {
+namespace {
+
+struct RunLog {
+  std::string label;
+  std::vector<double> step, loss;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> validation;
+};
+
+RunLog read_log(const std::string& path, const std::string& label) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  RunLog r;
+  r.label = label;
+  std::string line;
+  for (size_t number = 1; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception&) {
+      // A run killed mid-line leaves a partial last line; anything else is not a log.
+      if (in.peek() == EOF) break;
+      throw UsageError(path + ": line " + std::to_string(number) + " is not JSON");
+    }
+    if (!j.contains("step")) continue;
+    const double step = j.at("step").get<double>();
+    if (j.contains("validation")) {
+      for (const auto& [name, m] : j.at("validation").items()) {
+        auto& series = r.validation[name];
+        series.first.push_back(step);
+        series.second.push_back(m.at("abs_rel").get<double>());
+      }
+    } else if (j.contains("loss")) {
+      r.step.push_back(step);
+      r.loss.push_back(j.at("loss").get<double>());
+    }
+  }
+  if (r.step.empty()) throw UsageError(path + ": no training steps in the log");
+  return r;
+}
+
+// Mean over a trailing window of `n` points, so that noisy per-step losses show their trend.
+std::vector<double> moving_mean(const std::vector<double>& v, size_t n) {
+  std::vector<double> out(v.size());
+  double sum = 0;
+  for (size_t i = 0; i < v.size(); ++i) {
+    sum += v[i];
+    if (i >= n) sum -= v[i - n];
+    out[i] = sum / double(std::min(i + 1, n));
+  }
+  return out;
+}
+
+}  // namespace
+
+int plot_training(const Args& a) {
+  a.only({"log", "label", "out", "smooth", "title"});
+  if (!a.positional.empty()) throw UsageError("plot-training takes no positional arguments");
+  const std::vector<std::string> logs = a.all("log"), labels = a.all("label");
+  if (logs.empty()) throw UsageError("--log RUN/log.jsonl is required (repeat it to compare)");
+  if (!labels.empty() && labels.size() != logs.size())
+    throw UsageError("give one --label per --log, or none");
+  const std::string out = a.need("out");
+  const size_t smooth = a.has("smooth") ? size_t(a.integer("smooth", 1, 1000000)) : 200;
+  std::vector<RunLog> runs;
+  for (size_t i = 0; i < logs.size(); ++i)
+    runs.push_back(read_log(logs[i], labels.empty() ? logs[i] : labels[i]));
+
+  eval::Chart loss;
+  loss.title = a.get("title", "Training") + ": loss, mean of the last " + std::to_string(smooth) +
+               " logged steps";
+  loss.x_label = "step";
+  loss.y_label = "loss";
+  loss.log_y = true;
+  eval::Chart val;
+  val.title = "Validation: metric abs.rel on held-out frames";
+  val.x_label = "step";
+  val.y_label = "abs.rel";
+  for (const RunLog& r : runs) {
+    loss.series.push_back({r.label, r.step, moving_mean(r.loss, smooth)});
+    for (const auto& [name, series] : r.validation)
+      val.series.push_back(
+          {(runs.size() > 1 ? r.label + ": " : "") + name, series.first, series.second, true});
+  }
+  cv::Mat figure = eval::draw_chart(loss, {960, 400});
+  if (!val.series.empty()) cv::vconcat(figure, eval::draw_chart(val, {960, 400}), figure);
+  if (!cv::imwrite(out, figure)) throw std::runtime_error("cannot write " + out);
+  std::cout << "wrote " << out << " (" << runs.size() << " runs, " << val.series.size()
+            << " validation curves)\n";
+  return 0;
+}
+
+}  // namespace camdepth::cli
