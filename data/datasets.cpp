@@ -282,6 +282,13 @@ double number(const std::map<std::string, std::string>& q, const std::string& ke
 
 }  // namespace
 
+std::pair<std::string, std::string> split_named_spec(const std::string& named) {
+  const size_t eq = named.find('=');
+  if (eq == std::string::npos || named.substr(0, eq).find('?') != std::string::npos)
+    return {"", named};
+  return {named.substr(0, eq), named.substr(eq + 1)};
+}
+
 SynthOptions synth_options(const std::map<std::string, std::string>& q, const std::string& spec) {
   SynthOptions o;
   const double spp = number(q, "spp", o.render.samples_per_axis, spec);

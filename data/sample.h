@@ -39,6 +39,10 @@ cv::Mat valid_mask(const cv::Mat& depth);
 // Throws Error(kInvalidArgument / kIo) with a message naming the problem.
 std::unique_ptr<Dataset> open_dataset(const std::string& spec);
 
+// "NAME=SPEC" as {NAME, SPEC}; a spec alone as {"", SPEC}. The name is what comes before the
+// first '=' when no '?' does (a spec's own '=' are in its query); it may hold ':' and spaces.
+std::pair<std::string, std::string> split_named_spec(const std::string& named);
+
 // The options of a spec, "key=value&key=value" after its '?'; spec names it in errors.
 std::map<std::string, std::string> parse_query(const std::string& query, const std::string& spec);
 

@@ -106,6 +106,15 @@ TEST(Renderer, CloseViewsAreNearAndOnlyWhereAskedFor) {
   EXPECT_LT(median(close_medians), median(room_medians) / 1.5);
 }
 
+TEST(Specs, NamesAreWhatComesBeforeTheFirstEqualsOutsideTheQuery) {
+  using P = std::pair<std::string, std::string>;
+  EXPECT_EQ(split_named_spec("sun3d=generic:/d?prefix=a"), P("sun3d", "generic:/d?prefix=a"));
+  EXPECT_EQ(split_named_spec("renders: furnished, 30%=synth:?seed=1"),
+            P("renders: furnished, 30%", "synth:?seed=1"));
+  EXPECT_EQ(split_named_spec("generic:/d?prefix=a"), P("", "generic:/d?prefix=a"));
+  EXPECT_EQ(split_named_spec("generic:/d"), P("", "generic:/d"));
+}
+
 TEST(Renderer, SpecOptionsAreChecked) {
   EXPECT_DOUBLE_EQ(synth_options({{"close", "0.25"}}, "render:").close_views, 0.25);
   EXPECT_EQ(synth_options({{"spp", "3"}}, "render:").render.samples_per_axis, 3);

@@ -169,10 +169,9 @@ int run(int argc, char** argv) {
 
   std::vector<ValidationSet> validation;
   for (const std::string& named : a.all("validate")) {
-    const size_t eq = named.find('='), colon = named.find(':');
-    if (eq == std::string::npos || (colon != std::string::npos && colon < eq) || eq == 0)
-      throw UsageError("--validate takes NAME=SPEC: " + named);
-    validation.push_back({named.substr(0, eq), data::open_dataset(named.substr(eq + 1))});
+    const auto [name, spec] = data::split_named_spec(named);
+    if (name.empty()) throw UsageError("--validate takes NAME=SPEC: " + named);
+    validation.push_back({name, data::open_dataset(spec)});
   }
   if (validation.empty() &&
       (a.has("validate-every") || a.has("validate-limit") || a.has("validate-depth")))

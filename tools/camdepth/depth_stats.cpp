@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "data/sample.h"
 #include "eval/plot.h"
@@ -73,12 +74,8 @@ double median_of(std::vector<double> v) {
 
 SourceStats measure(const std::string& named_spec, size_t limit, double lo, double hi) {
   SourceStats s;
-  const size_t eq = named_spec.find('=');
-  const size_t colon = named_spec.find(':');
-  // NAME=SPEC, or the spec alone (named by itself); '=' inside a spec's query is not a name.
-  const bool named = eq != std::string::npos && (colon == std::string::npos || eq < colon);
-  s.name = named ? named_spec.substr(0, eq) : named_spec;
-  s.spec = named ? named_spec.substr(eq + 1) : named_spec;
+  std::tie(s.name, s.spec) = data::split_named_spec(named_spec);
+  if (s.name.empty()) s.name = s.spec;
   const auto ds = data::open_dataset(s.spec);
   const size_t n = std::min(limit, ds->size());
   if (n == 0) throw UsageError(s.spec + " holds no frames");
