@@ -306,6 +306,11 @@ SynthOptions synth_options(const std::map<std::string, std::string>& q, const st
     o.furnished = 1;
   }
   o.furnished = number(q, "furnished", o.furnished, spec);
+  if (const auto photos = q.find("photos"); photos != q.end()) {
+    if (photos->second != "0" && photos->second != "1")
+      fail(ErrorKind::kInvalidArgument, spec + ": photos is 0 or 1");
+    o.photos = photos->second == "1";
+  }
   if (!(o.furnished >= 0 && o.furnished <= 1))
     fail(ErrorKind::kInvalidArgument, spec + ": furnished is a fraction 0..1");
   check_synth_options(o, spec);

@@ -69,7 +69,11 @@ render::Scene synth_scene(uint64_t scene_seed, const SynthOptions& o) {
   if (!catalog) check_synth_options(o, "synth");
   const render::RoomKind kind =
       o.room ? *o.room : render::RoomKind(h % uint64_t(render::RoomKind::kCount));
-  return render::generate_furnished_scene(scene_seed, kind, *catalog, render::installed_textures());
+  static const std::vector<render::SurfaceTexture> none;
+  render::Scene scene = render::generate_furnished_scene(
+      scene_seed, kind, *catalog, o.photos ? render::installed_textures() : none);
+  scene.mesh_images = o.photos;
+  return scene;
 }
 
 SynthView render_sample(uint64_t scene_seed, int view, const Camera& camera,

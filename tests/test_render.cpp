@@ -368,6 +368,26 @@ TEST(FurnishedRooms, RenderThroughAnyCameraWithValidDepth) {
   }
 }
 
+// Without photographs the room is the same, its surfaces procedural or plain colours.
+TEST(FurnishedRooms, WithoutPhotosAreTheSameRoomsInPlainColours) {
+  if (!FurnitureCatalog::installed()) GTEST_SKIP() << "sweethome3d-furniture is not installed";
+  data::SynthOptions with = data::synth_options({{"room", "living-room"}}, "render:");
+  data::SynthOptions without =
+      data::synth_options({{"room", "living-room"}, {"photos", "0"}}, "render:");
+  EXPECT_FALSE(without.photos);
+  const Scene a = data::synth_scene(21, with), b = data::synth_scene(21, without);
+  ASSERT_EQ(a.meshes.size(), b.meshes.size());
+  for (size_t i = 0; i < a.meshes.size(); ++i) EXPECT_EQ(a.meshes[i].piece, b.meshes[i].piece);
+  for (const Material& m : b.materials) EXPECT_NE(m.pattern, Pattern::kImage);
+  const data::Camera cam{{40, 30}, {30, 30, 20, 15}};
+  with.sensor_effects = without.sensor_effects = false;
+  const data::SynthView va = data::render_sample(21, 0, cam, with);
+  const data::SynthView vb = data::render_sample(21, 0, cam, without);
+  EXPECT_EQ(cv::norm(va.sample.depth, vb.sample.depth, cv::NORM_INF), 0) << "same geometry";
+  EXPECT_GT(cv::norm(va.sample.rgb, vb.sample.rgb, cv::NORM_L1), 0) << "other surfaces";
+  EXPECT_THROW(data::synth_options({{"photos", "maybe"}}, "render:?photos=maybe"), Error);
+}
+
 TEST(FurnishedRooms, SpecOptionsAreChecked) {
   EXPECT_THROW(data::synth_options({{"room", "attic"}}, "render:?room=attic"), Error);
   EXPECT_THROW(data::synth_options({{"furnished", "1.5"}}, "render:?furnished=1.5"), Error);

@@ -330,18 +330,24 @@ class Planner {
 // A photographic texture of `category` as a material, or a procedural one.
 Material surface_material(Rng& r, const std::vector<SurfaceTexture>& textures, const char* category,
                           double photo_chance, int procedural_kind) {
+  // Every draw is made whatever is chosen, so that a room without photographs (no textures
+  // given) is the same room with procedural surfaces.
+  const Material procedural = random_material(r, procedural_kind);
+  const bool photo = chance(r, photo_chance);
+  const double specular = uniform(r, 0.02, 0.15);
   std::vector<const SurfaceTexture*> pool;
   for (const SurfaceTexture& t : textures)
     if (t.category == category) pool.push_back(&t);
-  if (pool.empty() || !chance(r, photo_chance)) return random_material(r, procedural_kind);
-  const SurfaceTexture& t = *pool[size_t(pick(r, int(pool.size())))];
+  const int choice = pick(r, std::max(1, int(pool.size())));
+  if (pool.empty() || !photo) return procedural;
+  const SurfaceTexture& t = *pool[size_t(choice)];
   Material m;
   m.pattern = Pattern::kImage;
   m.image = t.image;
   m.scale = t.width;
   m.scale_v = t.height;
   m.base = m.second = {0.5, 0.5, 0.5};
-  m.specular = uniform(r, 0.02, 0.15);
+  m.specular = specular;
   return m;
 }
 
@@ -383,6 +389,9 @@ Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCata
   const double amb = uniform(r, 0.04, 0.15);
   s.ambient = {amb * (1 + warmth), amb, amb * (1 - warmth)};
   s.sky = Vec3{0.75, 0.85, 1.0} * uniform(r, 0.6, 2.0);
+  // Robots' cameras ride low, people hold theirs at chest or eye height.
+  s.camera_low = 0.3;
+  s.camera_high = 1.8;
   Planner(s, catalog, r, kind).furnish();
   return s;
 }

@@ -184,7 +184,9 @@ bool inside_any_shape(const Scene& s, const Vec3& p, double m) {
 Vec3 shade(const Scene& s, const Hit& hit, const Vec3& dir) {
   const Material& m = hit.surface ? *hit.surface : s.materials[size_t(hit.material)];
   const double uv[2] = {hit.u, hit.v};
-  const Vec3 albedo = texture(m, hit.position, hit.normal, hit.has_uv ? uv : nullptr);
+  const bool plain = hit.surface && !s.mesh_images && m.pattern == Pattern::kImage;
+  const Vec3 albedo =
+      plain ? m.base : texture(m, hit.position, hit.normal, hit.has_uv ? uv : nullptr);
   Vec3 out = albedo * s.ambient;
   const Vec3 p = hit.position + hit.normal * 1e-4;
   for (const Light& l : s.lights) {

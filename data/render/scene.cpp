@@ -326,7 +326,8 @@ Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction) {
   const Box& main = s.room[0];
   const Vec3 centre = (main.lo + main.hi) * 0.5;
   for (int tries = 0; tries < 200; ++tries) {
-    p.position = {uniform(rng, main.lo.x + 0.2, main.hi.x - 0.2), uniform(rng, 0.4, 2.0),
+    p.position = {uniform(rng, main.lo.x + 0.2, main.hi.x - 0.2),
+                  uniform(rng, s.camera_low, s.camera_high),
                   uniform(rng, main.lo.z + 0.2, main.hi.z - 0.2)};
     // Mostly towards the room, as people and robots look; sometimes anywhere.
     const double to_centre = std::atan2(centre.x - p.position.x, centre.z - p.position.z);

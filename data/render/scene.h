@@ -74,7 +74,9 @@ struct Scene {
   std::vector<Box> openings;  // windows: a ray leaving the room through one sees the sky
   std::vector<Light> lights;
   Vec3 ambient;
-  Vec3 sky;  // radiance where no surface is hit
+  Vec3 sky;                 // radiance where no surface is hit
+  bool mesh_images = true;  // false: meshes show their materials' colours, not their images
+  double camera_low = 0.4, camera_high = 2.0;  // heights of the views across the room, metres
 };
 
 Scene generate_scene(uint64_t seed);
@@ -89,9 +91,9 @@ struct Pose {
 };
 
 // A plausible hand-held or robot-mounted viewpoint: inside the room, outside furniture,
-// 0.4-2 m high, not staring into a wall at arm's length. With probability `close_fraction`
-// instead a close view of a piece of furniture (its first surface 0.2-1.25 m away, the camera
-// 0.3-1.8 m high), as table-top and shelf cameras see.
+// the scene's camera heights (0.4-2 m; furnished rooms 0.3-1.8 m), not staring into a wall at arm's
+// length. With probability `close_fraction` instead a close view of a piece of furniture (its first
+// surface 0.2-1.25 m away, the camera 0.3-1.8 m high), as table-top and shelf cameras see.
 Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction = 0);
 
 }  // namespace camdepth::render

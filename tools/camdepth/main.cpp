@@ -38,7 +38,7 @@ const char* kUsage = R"(usage:
   camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
                  [--f MIN,MAX | --hfov MIN,MAX] [--pp JITTER] [--spp N] [--threads N]
                  [--panorama WIDTH] [--close FRACTION] [--furnished FRACTION]
-                 [--room kitchen|living-room|bedroom|office|bathroom|corridor]
+                 [--room kitchen|living-room|bedroom|office|bathroom|corridor] [--no-photos]
                  [--depth-exr] [--no-depth-png] [--sheet FILE.png]
   camdepth eval --model M --data KIND:PATH [--preset nyu|kitti|none] [--min-depth A]
                 [--max-depth B] [--crop none|eigen|garg] [--limit N] [--device D]
@@ -179,7 +179,7 @@ int run(int argc, char** argv) {
     return devices();
   }
   if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
-  if (cmd == "synth") return synth(Args(argc, argv, 2, {"depth-exr", "no-depth-png"}));
+  if (cmd == "synth") return synth(Args(argc, argv, 2, {"depth-exr", "no-depth-png", "no-photos"}));
   if (cmd == "eval") return eval(Args(argc, argv, 2, {}));
   if (cmd == "consistency") return consistency(Args(argc, argv, 2, {}));
   if (cmd == "depth-stats") return depth_stats(Args(argc, argv, 2, {}));

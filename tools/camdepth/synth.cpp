@@ -53,6 +53,7 @@ int synth(const Args& a) {
     o.furnished = 1;
   }
   if (a.has("furnished")) o.furnished = a.number("furnished");
+  o.photos = !a.flag("no-photos");
   if (!(o.furnished >= 0 && o.furnished <= 1)) throw UsageError("--furnished is a fraction 0..1");
   data::check_synth_options(o, "--furnished");
   const int panorama = a.has("panorama") ? static_cast<int>(a.number("panorama")) : 0;
