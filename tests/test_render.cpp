@@ -302,6 +302,12 @@ TEST_F(Library, WindowsOpenTheWallToTheSky) {
   const Vec3 through = normalize(Vec3{0, 0.1, 1});
   EXPECT_LT(trace(s, {0, 1.3, 0}, through).t, 0) << "out of the window: nothing";
   EXPECT_NEAR(trace(s, {0, 0.5, 0}, {0, 0, 1}).t, 2.0, 1e-9) << "below it: the wall";
+  EXPECT_NEAR(sky_radiance(s, through).y, 0.8, 1e-12) << "no sky image: its colour";
+  // A sky image: its colour (sRGB 255 is linear 1) times the sky's brightness, darker below.
+  s.sky = {2, 2, 2};
+  s.sky_image = std::make_shared<cv::Mat>(8, 16, CV_8UC3, cv::Scalar(255, 255, 255));
+  EXPECT_NEAR(sky_radiance(s, through).x, 2.0, 1e-9);
+  EXPECT_NEAR(sky_radiance(s, normalize(Vec3{0, -0.2, 1})).x, 1.0, 1e-9);
 }
 
 // A placed piece's footprint and height range in the world.

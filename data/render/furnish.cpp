@@ -388,7 +388,16 @@ Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCata
                         Vec3{1 + warmth, 1, 1 - warmth} * uniform(r, 1.5, 6.0)});
   const double amb = uniform(r, 0.04, 0.15);
   s.ambient = {amb * (1 + warmth), amb, amb * (1 - warmth)};
-  s.sky = Vec3{0.75, 0.85, 1.0} * uniform(r, 0.6, 2.0);
+  s.sky = Vec3{1, 1, 1} * uniform(r, 0.8, 2.5);
+  std::vector<const SurfaceTexture*> skies;
+  for (const SurfaceTexture& t : textures)
+    if (t.category == "Sky") skies.push_back(&t);
+  const int sky = pick(r, std::max(1, int(skies.size())));  // drawn with or without photos
+  if (skies.empty()) {
+    s.sky = s.sky * Vec3{0.7, 0.8, 0.95};
+  } else {
+    s.sky_image = skies[size_t(sky)]->image;
+  }
   // Robots' cameras ride low, people hold theirs at chest or eye height.
   s.camera_low = 0.3;
   s.camera_high = 1.8;

@@ -181,6 +181,14 @@ bool inside_any_shape(const Scene& s, const Vec3& p, double m) {
   return false;
 }
 
+Vec3 sky_radiance(const Scene& s, const Vec3& d) {
+  if (!s.sky_image) return s.sky;
+  // Longitude round the image, elevation up it; below the horizon its lowest row, darker.
+  const double u = std::atan2(d.x, d.z) / (2 * M_PI) + 0.5;
+  const double v = std::clamp(std::asin(std::clamp(d.y, -1.0, 1.0)) / (M_PI / 2), 0.01, 0.99);
+  return s.sky * sample_image(*s.sky_image, u, v) * (d.y < 0 ? 0.5 : 1.0);
+}
+
 Vec3 shade(const Scene& s, const Hit& hit, const Vec3& dir) {
   const Material& m = hit.surface ? *hit.surface : s.materials[size_t(hit.material)];
   const double uv[2] = {hit.u, hit.v};
@@ -266,7 +274,7 @@ Rendered render_view(const Scene& s, const CameraView& cam, const RenderOptions&
         for (int sx = 0; sx < n; ++sx) {
           const Vec3 d = camera_ray(cam, u + (sx + 0.5) / n, v + (sy + 0.5) / n, nullptr);
           const Hit hs = (n == 1) ? h : trace(s, cam.pose.position, d);
-          sum = sum + (hs.t > 0 ? shade(s, hs, d) : s.sky);
+          sum = sum + (hs.t > 0 ? shade(s, hs, d) : sky_radiance(s, d));
         }
       sum = sum * (1.0 / (n * n));
       r.radiance.at<cv::Vec3f>(v, u) = {float(sum.x), float(sum.y), float(sum.z)};
@@ -287,7 +295,7 @@ Panorama render_panorama(const Scene& s, const Vec3& position, int width, const 
       const Vec3 d{std::cos(lat) * std::sin(lon), std::sin(lat), std::cos(lat) * std::cos(lon)};
       const Hit h = trace(s, position, d);
       p.distance.at<float>(v, u) = h.t > 0 && h.t < o.max_depth ? float(h.t) : 0.f;
-      const Vec3 c = h.t > 0 ? shade(s, h, d) : s.sky;
+      const Vec3 c = h.t > 0 ? shade(s, h, d) : sky_radiance(s, d);
       p.radiance.at<cv::Vec3f>(v, u) = {float(c.x), float(c.y), float(c.z)};
     }
   });

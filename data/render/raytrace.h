@@ -21,6 +21,8 @@ struct Hit {
 Hit trace(const Scene& s, const Vec3& origin, const Vec3& dir);
 bool inside_room(const Scene& s, const Vec3& p, double margin);
 bool inside_any_shape(const Scene& s, const Vec3& p, double margin);
+// Linear RGB radiance of the sky (what a ray that hits nothing sees) along `dir`.
+Vec3 sky_radiance(const Scene& s, const Vec3& dir);
 // Linear RGB radiance leaving `hit` towards -dir.
 Vec3 shade(const Scene& s, const Hit& hit, const Vec3& dir);
 

@@ -74,7 +74,8 @@ struct Scene {
   std::vector<Box> openings;  // windows: a ray leaving the room through one sees the sky
   std::vector<Light> lights;
   Vec3 ambient;
-  Vec3 sky;                 // radiance where no surface is hit
+  Vec3 sky;  // radiance where no surface is hit (times sky_image's colour there, if any)
+  std::shared_ptr<const cv::Mat> sky_image;  // 8-bit sRGB, the upper hemisphere all round
   bool mesh_images = true;  // false: meshes show their materials' colours, not their images
   double camera_low = 0.4, camera_high = 2.0;  // heights of the views across the room, metres
 };

@@ -40,7 +40,8 @@ double srgb_to_linear(int v) {
   return table[size_t(v)];
 }
 
-// Bilinear, tiled; v = 0 is the image's bottom row as in OBJ texture coordinates.
+}  // namespace
+
 Vec3 sample_image(const cv::Mat& image, double u, double v) {
   const int w = image.cols, h = image.rows;
   const double x = (u - std::floor(u)) * w - 0.5, y = (1 - (v - std::floor(v))) * h - 0.5;
@@ -52,8 +53,6 @@ Vec3 sample_image(const cv::Mat& image, double u, double v) {
   const int ix = int(fx), iy = int(fy);
   return mix(mix(at(ix, iy), at(ix + 1, iy), tx), mix(at(ix, iy + 1), at(ix + 1, iy + 1), tx), ty);
 }
-
-}  // namespace
 
 double value_noise(double x, double y, int octaves) {
   double sum = 0, amp = 0.5, norm = 0;
