@@ -108,6 +108,7 @@ TEST(Obj, MissingTexturesKeepTheColourAndBadIndicesNameTheLine) {
     EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parse_obj("v 0 0\n", "", files({})), std::runtime_error);
+  EXPECT_THROW(parse_obj("v 0 nan 0\n", "", files({})), std::runtime_error);
   EXPECT_THROW(parse_obj("v 0 0 0\nf 1/x 1 1\n", "", files({})), std::runtime_error);
 }
 

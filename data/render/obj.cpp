@@ -36,7 +36,7 @@ void for_each_line(const std::string& text, F&& f) {
   }
 }
 
-// Up to `n` numbers of a line; returns how many were read.
+// Up to `n` finite numbers of a line; returns how many were read.
 int numbers(std::string_view rest, double* out, int n) {
   const std::string copy(rest);
   const char* p = copy.c_str();
@@ -44,7 +44,7 @@ int numbers(std::string_view rest, double* out, int n) {
   while (got < n) {
     char* end = nullptr;
     const double v = std::strtod(p, &end);
-    if (end == p) break;
+    if (end == p || !std::isfinite(v)) break;  // "nan" and "inf" are no coordinates
     out[got++] = v;
     p = end;
   }
