@@ -26,9 +26,15 @@ struct Axis {
 std::vector<double> ticks(const Axis& a) {
   std::vector<double> out;
   if (a.log) {
-    for (double d = std::pow(10, std::floor(std::log10(a.lo))); d <= a.hi * 1.0001; d *= 10)
-      for (double m : {1.0, 2.0, 5.0})
-        if (d * m >= a.lo * 0.9999 && d * m <= a.hi * 1.0001) out.push_back(d * m);
+    // 1-2-5 in each decade; a span of less than a decade takes the other digits too.
+    for (const auto& digits :
+         {std::vector<double>{1, 2, 5}, std::vector<double>{1, 1.5, 2, 3, 4, 5, 6, 7, 8, 9}}) {
+      out.clear();
+      for (double d = std::pow(10, std::floor(std::log10(a.lo))); d <= a.hi * 1.0001; d *= 10)
+        for (double m : digits)
+          if (d * m >= a.lo * 0.9999 && d * m <= a.hi * 1.0001) out.push_back(d * m);
+      if (out.size() >= 3) break;
+    }
     return out;
   }
   const double raw = (a.hi - a.lo) / 6, mag = std::pow(10, std::floor(std::log10(raw)));

@@ -19,6 +19,14 @@ struct RunLog {
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> validation;
 };
 
+// A resumed run logs again the steps after its last checkpoint: the later lines count.
+void drop_from(double step, std::vector<double>& steps, std::vector<double>& values) {
+  while (!steps.empty() && steps.back() >= step) {
+    steps.pop_back();
+    values.pop_back();
+  }
+}
+
 RunLog read_log(const std::string& path, const std::string& label) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
@@ -40,10 +48,12 @@ RunLog read_log(const std::string& path, const std::string& label) {
     if (j.contains("validation")) {
       for (const auto& [name, m] : j.at("validation").items()) {
         auto& series = r.validation[name];
+        drop_from(step, series.first, series.second);
         series.first.push_back(step);
         series.second.push_back(m.at("abs_rel").get<double>());
       }
     } else if (j.contains("loss")) {
+      drop_from(step, r.step, r.loss);
       r.step.push_back(step);
       r.loss.push_back(j.at("loss").get<double>());
     }
@@ -52,14 +62,17 @@ RunLog read_log(const std::string& path, const std::string& label) {
   return r;
 }
 
-// Mean over a trailing window of `n` points, so that noisy per-step losses show their trend.
-std::vector<double> moving_mean(const std::vector<double>& v, size_t n) {
+// Mean over the trailing `window` steps, so that noisy per-step losses show their trend the
+// same way whether a log has every step or every 20th.
+std::vector<double> moving_mean(const std::vector<double>& steps, const std::vector<double>& v,
+                                double window) {
   std::vector<double> out(v.size());
   double sum = 0;
+  size_t first = 0;
   for (size_t i = 0; i < v.size(); ++i) {
     sum += v[i];
-    if (i >= n) sum -= v[i - n];
-    out[i] = sum / double(std::min(i + 1, n));
+    while (steps[first] <= steps[i] - window) sum -= v[first++];
+    out[i] = sum / double(i + 1 - first);
   }
   return out;
 }
@@ -80,8 +93,8 @@ int plot_training(const Args& a) {
     runs.push_back(read_log(logs[i], labels.empty() ? logs[i] : labels[i]));
 
   eval::Chart loss;
-  loss.title = a.get("title", "Training") + ": loss, mean of the last " + std::to_string(smooth) +
-               " logged steps";
+  loss.title = a.get("title", "Training") + ": loss, mean over the last " + std::to_string(smooth) +
+               " steps";
   loss.x_label = "step";
   loss.y_label = "loss";
   loss.log_y = true;
@@ -90,7 +103,7 @@ int plot_training(const Args& a) {
   val.x_label = "step";
   val.y_label = "abs.rel";
   for (const RunLog& r : runs) {
-    loss.series.push_back({r.label, r.step, moving_mean(r.loss, smooth)});
+    loss.series.push_back({r.label, r.step, moving_mean(r.step, r.loss, double(smooth))});
     for (const auto& [name, series] : r.validation)
       val.series.push_back(
           {(runs.size() > 1 ? r.label + ": " : "") + name, series.first, series.second, true});
