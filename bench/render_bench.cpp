@@ -14,6 +14,13 @@ namespace {
 
 constexpr int kScenes = 24;
 
+// The installed catalogue, or null after marking the benchmark skipped.
+std::shared_ptr<const render::FurnitureCatalog> catalogue_or_skip(benchmark::State& state) {
+  auto catalog = render::FurnitureCatalog::installed();
+  if (!catalog) state.SkipWithError("sweethome3d-furniture is not installed");
+  return catalog;
+}
+
 data::SynthOptions options(double furnished) {
   data::SynthOptions o;
   o.render.samples_per_axis = 1;
@@ -25,10 +32,7 @@ data::SynthOptions options(double furnished) {
 // Scene generation included: training draws a new scene for every sample.
 void BM_RenderSample(benchmark::State& state) {
   const bool furnished = state.range(0) != 0;
-  if (furnished && !render::FurnitureCatalog::installed()) {
-    state.SkipWithError("sweethome3d-furniture is not installed");
-    return;
-  }
+  if (furnished && !catalogue_or_skip(state)) return;
   const data::SynthOptions o = options(furnished ? 1 : 0);
   const data::Camera camera{{256, 192}, {221.7, 221.7, 128, 96}};  // 60 degrees across
   // Reading the models is a one-off per piece; measure the steady state.
@@ -51,10 +55,7 @@ BENCHMARK(BM_RenderSample)
     ->UseRealTime();
 
 void BM_FurnishRoom(benchmark::State& state) {
-  if (!render::FurnitureCatalog::installed()) {
-    state.SkipWithError("sweethome3d-furniture is not installed");
-    return;
-  }
+  if (!catalogue_or_skip(state)) return;
   const data::SynthOptions o = options(1);
   for (int s = 0; s < kScenes; ++s) data::synth_scene(uint64_t(s), o);
   int64_t scene = 0;
@@ -85,11 +86,8 @@ std::string furniture_folder() {
 }
 
 void BM_ReadPiece(benchmark::State& state) {
-  const auto installed = render::FurnitureCatalog::installed();
-  if (!installed) {
-    state.SkipWithError("sweethome3d-furniture is not installed");
-    return;
-  }
+  const auto installed = catalogue_or_skip(state);
+  if (!installed) return;
   const size_t piece = largest_piece(*installed);
   size_t triangles = 0;
   for (auto _ : state) {
@@ -109,10 +107,7 @@ std::string resident_memory() {
 
 // Every model of the catalogue, as a long training run ends up holding them.
 void BM_ReadAllPieces(benchmark::State& state) {
-  if (!render::FurnitureCatalog::installed()) {
-    state.SkipWithError("sweethome3d-furniture is not installed");
-    return;
-  }
+  if (!catalogue_or_skip(state)) return;
   size_t triangles = 0, refused = 0, pieces = 0;
   for (auto _ : state) {
     const auto fresh = render::FurnitureCatalog::load(furniture_folder());
@@ -131,11 +126,8 @@ void BM_ReadAllPieces(benchmark::State& state) {
 BENCHMARK(BM_ReadAllPieces)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_BuildHierarchy(benchmark::State& state) {
-  const auto installed = render::FurnitureCatalog::installed();
-  if (!installed) {
-    state.SkipWithError("sweethome3d-furniture is not installed");
-    return;
-  }
+  const auto installed = catalogue_or_skip(state);
+  if (!installed) return;
   const size_t piece = largest_piece(*installed);
   render::Mesh copy = *installed->mesh(piece);
   for (auto _ : state) {

@@ -21,7 +21,7 @@ constexpr RoomSize kRoomSizes[] = {{{2.4, 5}, {2.4, 5}},     {{3.5, 7}, {3.5, 7}
 constexpr const char* kKindNames[] = {"kitchen", "living-room", "bedroom",
                                       "office",  "bathroom",    "corridor"};
 
-enum class Role { kNone, kFloor, kTable, kChair, kWallMounted, kSmall, kDoor, kWindow };
+enum class Role { kNone, kFloor, kTable, kChair, kWallMounted, kSmall, kDoor, kWindow, kCount };
 
 std::string lower(std::string s) {
   for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -322,7 +322,7 @@ class Planner {
   const FurnitureCatalog& catalog_;
   Rng& rng_;
   RoomKind kind_;
-  std::vector<size_t> pools_[8];
+  std::vector<size_t> pools_[int(Role::kCount)];
   std::array<Wall, 4> walls_;
   std::vector<Aabb> placed_;
 };
