@@ -22,6 +22,14 @@ info:
     `max_side` (for PNG and JPEG checked on the size the header declares, before decoding),
     gets 413.
 
+    Connections (`deploy/camdepthd.conf`): on any path, a request that does not arrive whole
+    within `request_timeout_s` of its first byte gets 408 (`request-timeout`), a header over
+    `max_header_bytes` gets 431 (`header-too-large`), and a connection beyond
+    `max_connections` (or `max_connections_per_client` from one address) gets 503
+    (`too-many-connections`) with `Retry-After` before its request is read; each then closes.
+    A body that finds no room under `max_upload_bytes` within its deadline gets 503
+    (`uploads-full`). The responses below list these for the predict paths.
+
     When a bearer token is configured, `/v1/predict`, `/predict` and `/v1/model` need
     `Authorization: Bearer <token>`; the health probes and `/metrics` do not.
   license:
@@ -57,6 +65,8 @@ paths:
         "401":
           $ref: "#/components/responses/Unauthorized"
         "406":
+          $ref: "#/components/responses/Problem"
+        "408":
           $ref: "#/components/responses/Problem"
         "413":
           $ref: "#/components/responses/Problem"
@@ -95,6 +105,8 @@ paths:
         "401":
           $ref: "#/components/responses/Unauthorized"
         "406":
+          $ref: "#/components/responses/Problem"
+        "408":
           $ref: "#/components/responses/Problem"
         "413":
           $ref: "#/components/responses/Problem"
@@ -565,7 +577,8 @@ components:
         RFC 9457. type is urn:camdepth:problem:<slug>, one of malformed-request,
         undecodable-image, unauthorized, not-acceptable, too-large, unsupported-media-type,
         invalid-intrinsics, invalid-input, queue-full, unavailable, deadline-exceeded,
-        not-found, method-not-allowed, uri-too-long, internal.
+        not-found, method-not-allowed, uri-too-long, request-timeout, header-too-large,
+        too-many-connections, uploads-full, internal.
       required: [type, title, status, detail]
       properties:
         type:

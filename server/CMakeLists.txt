@@ -1,6 +1,6 @@
 # camdepthd: the HTTP daemon.
-add_executable(camdepthd main.cpp config.cpp heap.cpp http.cpp metrics.cpp predict_request.cpp
-               scheduler.cpp service.cpp systemd.cpp)
+add_executable(camdepthd main.cpp config.cpp connections.cpp heap.cpp http.cpp http_socket.cpp
+               metrics.cpp predict_request.cpp scheduler.cpp service.cpp systemd.cpp)
 target_link_libraries(camdepthd PRIVATE camdepth_engine camdepth_io camdepth_proto
                       camdepth_httplib)
 set_target_properties(camdepthd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

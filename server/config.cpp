@@ -62,7 +62,15 @@ void set_key(Config& c, const std::string& key, const std::string& v) {
   if (key == "max_in_flight") return void(c.max_in_flight = int(integer(key, v, 1, 1024)));
   if (key == "batch_wait_ms") return void(c.batch_wait_ms = int(integer(key, v, 0, 10000)));
   if (key == "deadline_ms") return void(c.deadline_ms = int(integer(key, v, 1, 3600000)));
-  if (key == "http_threads") return void(c.http_threads = int(integer(key, v, 1, 1024)));
+  if (key == "max_connections" || key == "http_threads")
+    return void(c.max_connections = int(integer(key, v, 1, 100000)));
+  if (key == "max_connections_per_client")
+    return void(c.max_connections_per_client = int(integer(key, v, 0, 100000)));
+  if (key == "max_upload_bytes") return void(c.max_upload_bytes = integer(key, v, 1024, 1ll << 40));
+  if (key == "max_header_bytes")
+    return void(c.max_header_bytes = int(integer(key, v, 1024, 1 << 24)));
+  if (key == "request_timeout_s") return void(c.request_timeout_s = int(integer(key, v, 1, 86400)));
+  if (key == "idle_timeout_s") return void(c.idle_timeout_s = int(integer(key, v, 1, 86400)));
   if (key == "png_level") return void(c.png_level = int(integer(key, v, -1, 9)));
   if (key == "retry_after_s") return void(c.retry_after_s = int(integer(key, v, 1, 3600)));
   throw std::runtime_error("unknown key '" + key + "'");
@@ -119,6 +127,10 @@ void check_config(const Config& c) {
     throw std::runtime_error("max_in_flight (" + std::to_string(c.max_in_flight) +
                              ") is smaller than max_batch (" + std::to_string(c.max_batch) +
                              "): no batch could fill");
+  if (c.max_body_bytes > c.max_upload_bytes)
+    throw std::runtime_error("max_body_bytes (" + std::to_string(c.max_body_bytes) +
+                             ") is larger than max_upload_bytes (" +
+                             std::to_string(c.max_upload_bytes) + "): no such body could fit");
 }
 
 }  // namespace camdepth::server

@@ -23,8 +23,14 @@ struct Config {
   int batch_wait_ms = 5;    // how long a worker waits for a batch to fill
   int max_in_flight = 4;    // requests decoding, queued, running or encoding at once
   int deadline_ms = 30000;  // per request; a request header may lower it
-  int http_threads = 16;    // connections served at once
-  int retry_after_s = 1;    // in 503 responses
+  // What HTTP clients may hold (server/connections.h, server/http_socket.h).
+  int max_connections = 1024;              // open at once; "http_threads" is its former name
+  int max_connections_per_client = 0;      // from one address; 0: no limit
+  long long max_upload_bytes = 1ll << 30;  // request bodies received or held at once
+  int max_header_bytes = 32 << 10;
+  int request_timeout_s = 30;  // from a request's first byte to its last
+  int idle_timeout_s = 5;      // keep-alive connections between requests
+  int retry_after_s = 1;       // in 503 responses
   // zlib level of 16-bit PNG maps (io/png.h): 0 stores them, the fastest; -1: OpenCV's writer.
   int png_level = 0;
 };

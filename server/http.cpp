@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 #include "proto/wire.h"
+#include "server/http_socket.h"
 
 namespace camdepth::server {
 namespace {
@@ -28,8 +31,10 @@ const HttplibError kHttplibErrors[] = {
     {400, "Bad Request", "malformed-request"},
     {404, "Not Found", "not-found"},
     {405, "Method Not Allowed", "method-not-allowed"},
+    {408, "Request Timeout", "request-timeout"},
     {413, "Content Too Large", "too-large"},
     {414, "URI Too Long", "uri-too-long"},
+    {431, "Request Header Fields Too Large", "header-too-large"},
 };
 
 HttplibError httplib_error(int status) {
@@ -39,21 +44,38 @@ HttplibError httplib_error(int status) {
   return {status, "Bad Request", "malformed-request"};
 }
 
-HttpRequest convert(const httplib::Request& r, const std::string& id) {
+// A request's body as read by a content reader: raw, or its multipart parts.
+struct ReceivedBody {
+  std::string raw;
+  httplib::MultipartFormDataItems parts;
+};
+
+HttpRequest convert(const httplib::Request& r, const std::string& id, const ReceivedBody& body) {
   HttpRequest req;
   req.id = id;
   req.method = r.method;
   req.path = r.path;
   for (const auto& [k, v] : r.headers) req.headers[lower(k)] = v;
-  req.body = r.body;
-  for (const auto& [name, file] : r.files) {
-    if (req.parts.count(name)) {
-      req.duplicate_parts.emplace(name, file.content);
+  req.body = body.raw;
+  for (const httplib::MultipartFormData& part : body.parts) {
+    if (req.parts.count(part.name)) {
+      req.duplicate_parts.emplace(part.name, part.content);
       continue;
     }
-    req.parts[name] = FormPart{file.content, file.filename, file.content_type};
+    req.parts[part.name] = FormPart{part.content, part.filename, part.content_type};
   }
   return req;
+}
+
+// The body a request declares, or the most it may send when it does not say (chunked).
+long long declared_body_bytes(const httplib::Request& r, long long max_body_bytes) {
+  const std::string length = r.get_header_value("Content-Length");
+  if (length.empty()) return max_body_bytes;
+  char* end = nullptr;
+  errno = 0;
+  const long long n = std::strtoll(length.c_str(), &end, 10);
+  if (errno != 0 || *end != '\0' || n < 0) return max_body_bytes;
+  return n;
 }
 
 void apply(HttpResponse&& from, httplib::Response& to) {
@@ -87,7 +109,11 @@ HttpResponse problem_response(int status, const std::string& slug, const std::st
 }
 
 struct HttpServer::Impl {
-  httplib::Server server;
+  Impl(const HttpOptions& o, const ConnectionLimits& limits, const SocketTimeouts& timeouts)
+      : options(o), table(limits), server(table, timeouts) {}
+  const HttpOptions options;
+  ConnectionTable table;
+  GuardedServer server;
   std::vector<Route> routes;
   RequestObserver observer;
   std::atomic<uint64_t> next_id{1};
@@ -118,16 +144,98 @@ struct HttpServer::Impl {
                  res.log_note.c_str(), res.status, seconds);
   }
 
-  void handle(const Route& route, const httplib::Request& r, httplib::Response& out) {
+  void handle(const Route& route, const httplib::Request& r, const ReceivedBody& body,
+              httplib::Response& out) {
     const auto start = std::chrono::steady_clock::now();
-    const HttpRequest req = convert(r, request_id(r));
+    const HttpRequest req = convert(r, request_id(r), body);
     HttpResponse res = dispatch(route, req);
+    finish(route.name, req, std::move(res), start, out);
+  }
+
+  void finish(const std::string& endpoint, const HttpRequest& req, HttpResponse&& res,
+              std::chrono::steady_clock::time_point start, httplib::Response& out) {
     res.headers["X-Request-Id"] = req.id;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     log(req, res, seconds);
-    if (observer) observer(route.name, res.status, seconds);
+    if (observer) observer(endpoint, res.status, seconds);
     apply(std::move(res), out);
+  }
+
+  // Answers without reading the body; the connection is closed after it, since the unread
+  // body would otherwise be taken for the next request.
+  void refuse_body(const std::string& endpoint, const httplib::Request& r, HttpError e,
+                   httplib::Response& out) {
+    const auto start = std::chrono::steady_clock::now();
+    const HttpRequest req = convert(r, request_id(r), {});
+    HttpResponse res = problem_response(e.status, e.slug, e.title, e.what(), req.id);
+    res.headers = e.headers;
+    res.headers["Connection"] = "close";
+    GuardedServer::close_after_response();
+    finish(endpoint, req, std::move(res), start, out);
+  }
+
+  // A request with a body: room for it first (so that uploads cannot take all the memory),
+  // then the body, then the route.
+  void handle_body(const Route* route, const httplib::Request& r, httplib::Response& out,
+                   const httplib::ContentReader& reader) {
+    const std::string endpoint = route ? route->name : "";
+    const long long declared = declared_body_bytes(r, options.max_body_bytes);
+    if (declared > options.max_body_bytes)
+      return refuse_body(endpoint, r,
+                         HttpError(413, "too-large", "Content Too Large",
+                                   "the request body is over the size limit (max_body_bytes " +
+                                       std::to_string(options.max_body_bytes) + ")"),
+                         out);
+    if (!route)
+      return refuse_body(
+          endpoint, r,
+          HttpError(404, "not-found", "Not Found", "no route for " + r.method + " " + r.path), out);
+    const ConnectionTable::Upload upload = server.reserve_upload(declared);
+    if (!upload)
+      return refuse_body(endpoint, r,
+                         HttpError(503, "uploads-full", "Service Unavailable",
+                                   "the daemon is receiving as many request bodies as it may hold "
+                                   "(max_upload_bytes " +
+                                       std::to_string(options.max_upload_bytes) + "); retry later",
+                                   {{"Retry-After", std::to_string(options.retry_after_s)}}),
+                         out);
+    ReceivedBody body;
+    if (!read_body(r, reader, body)) {
+      const int status = out.status;
+      out.status = -1;
+      return refuse_body(endpoint, r, unread_body_error(status), out);
+    }
+    handle(*route, r, body, out);
+  }
+
+  static bool read_body(const httplib::Request& r, const httplib::ContentReader& reader,
+                        ReceivedBody& body) {
+    if (!r.is_multipart_form_data())
+      return reader([&](const char* data, size_t n) {
+        body.raw.append(data, n);
+        return true;
+      });
+    return reader(
+        [&](const httplib::MultipartFormData& part) {
+          body.parts.push_back(part);
+          return true;
+        },
+        [&](const char* data, size_t n) {
+          body.parts.back().content.append(data, n);
+          return true;
+        });
+  }
+
+  // Why httplib could not read a body (it sets 413 or 400).
+  static HttpError unread_body_error(int status) {
+    if (status == 413)
+      return HttpError(413, "too-large", "Content Too Large",
+                       "the request body is over the size limit");
+    if (GuardedServer::request_timed_out())
+      return HttpError(408, "request-timeout", "Request Timeout",
+                       "the request did not arrive within request_timeout_s");
+    return HttpError(400, "malformed-request", "Bad Request", "the request body could not be read");
   }
 
   // Errors httplib answers itself (no route, body too large, malformed framing) get a problem
@@ -135,7 +243,12 @@ struct HttpServer::Impl {
   httplib::Server::HandlerResponse on_error(const httplib::Request& r, httplib::Response& out) {
     if (!out.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
     const std::string id = request_id(r);
+    // httplib answers 400 to a header it could not read; camdepthd knows why.
+    if (out.status == 400 && GuardedServer::request_timed_out()) out.status = 408;
+    if (out.status == 400 && GuardedServer::header_too_large()) out.status = 431;
     std::string detail = "no route for " + r.method + " " + r.path;
+    if (out.status == 408) detail = "the request did not arrive within request_timeout_s";
+    if (out.status == 431) detail = "the request header is over max_header_bytes";
     if (out.status == 413) detail = "the request body is over the size limit";
     if (out.status == 400) detail = "the request could not be parsed";
     if (out.status >= 500) detail = "the server failed while answering " + r.method + " " + r.path;
@@ -150,25 +263,52 @@ struct HttpServer::Impl {
   }
 };
 
+namespace {
+
+ConnectionLimits connection_limits(const HttpOptions& o) {
+  ConnectionLimits l;
+  l.max_connections = o.max_connections;
+  l.max_per_client = o.max_connections_per_client;
+  l.max_upload_bytes = o.max_upload_bytes;
+  return l;
+}
+
+SocketTimeouts socket_timeouts(const HttpOptions& o) {
+  SocketTimeouts t;
+  t.request_s = o.request_timeout_s;
+  t.idle_s = o.idle_timeout_s;
+  t.write_s = o.write_timeout_s;
+  t.max_header_bytes = o.max_header_bytes;
+  t.retry_after_s = o.retry_after_s;
+  return t;
+}
+
+}  // namespace
+
 HttpServer::HttpServer(std::vector<Route> routes, HttpOptions options, RequestObserver observer)
-    : impl_(std::make_unique<Impl>()) {
+    : impl_(std::make_unique<Impl>(options, connection_limits(options), socket_timeouts(options))) {
   impl_->routes = std::move(routes);
   impl_->observer = std::move(observer);
   httplib::Server& s = impl_->server;
   s.set_payload_max_length(static_cast<size_t>(options.max_body_bytes));
-  s.set_read_timeout(options.read_timeout_s);
-  s.set_write_timeout(options.write_timeout_s);
-  s.set_keep_alive_timeout(2);
-  const int threads = options.threads;
-  s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
   for (const Route& route : impl_->routes) {
     const std::string pattern = route.path;  // literal paths: no regex characters in them
     auto handler = [this, &route](const httplib::Request& r, httplib::Response& out) {
-      impl_->handle(route, r, out);
+      impl_->handle(route, r, {}, out);
+    };
+    auto body_handler = [this, &route](const httplib::Request& r, httplib::Response& out,
+                                       const httplib::ContentReader& reader) {
+      impl_->handle_body(&route, r, out, reader);
     };
     if (route.method == "GET") s.Get(pattern, handler);
-    if (route.method == "POST") s.Post(pattern, handler);
+    if (route.method == "POST") s.Post(pattern, handler).Post(pattern, body_handler);
   }
+  // A body sent to no route is answered unread, rather than read whole by httplib first.
+  auto no_route = [this](const httplib::Request& r, httplib::Response& out,
+                         const httplib::ContentReader& reader) {
+    impl_->handle_body(nullptr, r, out, reader);
+  };
+  s.Post(".*", no_route).Put(".*", no_route).Patch(".*", no_route).Delete(".*", no_route);
   s.set_error_handler(httplib::Server::HandlerWithResponse(
       [this](const httplib::Request& r, httplib::Response& out) {
         return impl_->on_error(r, out);
@@ -181,18 +321,20 @@ HttpServer::HttpServer(std::vector<Route> routes, HttpOptions options, RequestOb
 HttpServer::~HttpServer() = default;
 
 int HttpServer::bind(const std::string& host, int port) {
-  if (port == 0) {
-    const int bound = impl_->server.bind_to_any_port(host);
-    if (bound <= 0) throw std::runtime_error("cannot listen on " + host + ":0");
-    return bound;
-  }
-  if (!impl_->server.bind_to_port(host, port))
-    throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port));
-  return port;
+  const int bound = port == 0 ? impl_->server.bind_to_any_port(host)
+                              : (impl_->server.bind_to_port(host, port) ? port : -1);
+  if (bound <= 0) throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port));
+  impl_->server.listen_backlog(std::min(impl_->options.max_connections, 4096));
+  return bound;
 }
 
 void HttpServer::serve() { impl_->server.listen_after_bind(); }
 
-void HttpServer::stop() { impl_->server.stop(); }
+void HttpServer::stop() {
+  impl_->server.begin_stop();
+  impl_->server.stop();
+}
+
+ConnectionCounts HttpServer::connections() const { return impl_->table.counts(); }
 
 }  // namespace camdepth::server

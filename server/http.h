@@ -1,7 +1,8 @@
 #pragma once
 // A small HTTP server over cpp-httplib: one route table, requests and responses as plain
 // structs, one place that turns exceptions into RFC 9457 problem bodies, one log line per
-// request on stderr. Nothing else in camdepthd includes httplib.
+// request on stderr. Nothing outside server/http*.cpp includes httplib; how connections are
+// held (threads, deadlines, limits) is server/http_socket.h.
 #include <functional>
 #include <map>
 #include <memory>
@@ -9,6 +10,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "server/connections.h"
 
 namespace camdepth::server {
 
@@ -60,9 +63,14 @@ struct Route {
 
 struct HttpOptions {
   long long max_body_bytes = 64ll << 20;
-  int threads = 16;
-  int read_timeout_s = 30;
+  long long max_upload_bytes = 1ll << 30;  // bodies being received or held, all together
+  int max_connections = 1024;
+  int max_connections_per_client = 0;  // 0: no limit
+  int max_header_bytes = 32 << 10;
+  int request_timeout_s = 30;  // from a request's first byte to its last
+  int idle_timeout_s = 5;      // a keep-alive connection waiting for its next request
   int write_timeout_s = 30;
+  int retry_after_s = 1;
 };
 
 // Called after every response, for metrics: endpoint name ("" for no route), status, seconds.
@@ -79,6 +87,7 @@ class HttpServer {
   int bind(const std::string& host, int port);
   void serve();  // blocks until stop(); requests already accepted are answered first
   void stop();
+  ConnectionCounts connections() const;
 
  private:
   struct Impl;

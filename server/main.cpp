@@ -121,10 +121,17 @@ int serve(const Config& config) {
   Service service(config);
   HttpOptions http;
   http.max_body_bytes = config.max_body_bytes;
-  http.threads = config.http_threads;
+  http.max_upload_bytes = config.max_upload_bytes;
+  http.max_connections = config.max_connections;
+  http.max_connections_per_client = config.max_connections_per_client;
+  http.max_header_bytes = config.max_header_bytes;
+  http.request_timeout_s = config.request_timeout_s;
+  http.idle_timeout_s = config.idle_timeout_s;
+  http.retry_after_s = config.retry_after_s;
   HttpServer server(service.routes(), http, [&service](const std::string& e, int s, double t) {
     service.metrics().request(e, s, t);
   });
+  service.set_connection_counts([&server] { return server.connections(); });
   const int port = server.bind(config.listen_host, config.listen_port);
   std::fprintf(stderr, "camdepthd: listening on http://%s:%d\n", config.listen_host.c_str(), port);
   std::thread http_thread([&server] { server.serve(); });

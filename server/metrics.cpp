@@ -80,8 +80,8 @@ void Metrics::batch(int size, double inference_seconds, const std::vector<double
   for (const double q : queue_seconds) queue_seconds_.observe(q);
 }
 
-std::string Metrics::render(int queue_depth, bool ready,
-                            const std::vector<std::string>& devices) const {
+std::string Metrics::render(int queue_depth, bool ready, const std::vector<std::string>& devices,
+                            const ConnectionCounts& connections) const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::ostringstream s;
   s << "# HELP camdepth_http_requests_total HTTP requests answered, by endpoint and status.\n"
@@ -107,6 +107,18 @@ std::string Metrics::render(int queue_depth, bool ready,
     << "# TYPE camdepth_queue_depth gauge\ncamdepth_queue_depth " << queue_depth << "\n"
     << "# HELP camdepth_ready 1 when the model is loaded, warmed up and accepting requests.\n"
     << "# TYPE camdepth_ready gauge\ncamdepth_ready " << (ready ? 1 : 0) << "\n"
+    << "# HELP camdepth_http_connections_open HTTP connections open now.\n"
+    << "# TYPE camdepth_http_connections_open gauge\ncamdepth_http_connections_open "
+    << connections.open << "\n"
+    << "# HELP camdepth_http_connections_total HTTP connections, served or refused at a "
+       "connection limit.\n"
+    << "# TYPE camdepth_http_connections_total counter\n"
+    << "camdepth_http_connections_total{outcome=\"served\"} " << connections.accepted << "\n"
+    << "camdepth_http_connections_total{outcome=\"refused\"} " << connections.refused << "\n"
+    << "# HELP camdepth_http_request_timeouts_total Requests that did not arrive whole within "
+       "request_timeout_s.\n"
+    << "# TYPE camdepth_http_request_timeouts_total counter\n"
+    << "camdepth_http_request_timeouts_total " << connections.read_timeouts << "\n"
     << "# HELP camdepth_device_info The OpenCL device of each worker.\n"
     << "# TYPE camdepth_device_info gauge\n";
   for (size_t i = 0; i < devices.size(); ++i)

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "server/connections.h"
+
 namespace camdepth::server {
 
 class Histogram {
@@ -31,7 +33,8 @@ class Metrics {
   void request(const std::string& endpoint, int status, double seconds);
   void batch(int size, double inference_seconds, const std::vector<double>& queue_seconds);
   // Rendered with the live values the caller passes in.
-  std::string render(int queue_depth, bool ready, const std::vector<std::string>& devices) const;
+  std::string render(int queue_depth, bool ready, const std::vector<std::string>& devices,
+                     const ConnectionCounts& connections) const;
 
  private:
   mutable std::mutex mutex_;

@@ -276,7 +276,10 @@ void Service::prometheus(const HttpRequest&, HttpResponse& res) {
   if (s)
     for (const auto& e : s->engines()) devices.push_back(e->info().device_name);
   res.content_type = "text/plain; version=0.0.4";
-  res.body = metrics_.render(s ? s->depth() : 0, s && s->ready() && !draining_.load(), devices);
+  const ConnectionCounts connections =
+      connection_counts_ ? connection_counts_() : ConnectionCounts{};
+  res.body = metrics_.render(s ? s->depth() : 0, s && s->ready() && !draining_.load(), devices,
+                             connections);
 }
 
 }  // namespace camdepth::server

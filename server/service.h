@@ -5,6 +5,7 @@
 //
 // Thread-safety: the handlers run on the HTTP threads, any number at once.
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ class Service {
   void set_scheduler(Scheduler* s) { scheduler_.store(s); }
   void set_draining() { draining_.store(true); }
   Metrics& metrics() { return metrics_; }
+  // Where /metrics reads the HTTP connections from; set before the server starts.
+  void set_connection_counts(std::function<ConnectionCounts()> counts) {
+    connection_counts_ = std::move(counts);
+  }
 
  private:
   void predict(const HttpRequest& r, HttpResponse& res);
@@ -40,6 +45,7 @@ class Service {
   Metrics metrics_;
   std::atomic<Scheduler*> scheduler_{nullptr};
   std::atomic<bool> draining_{false};
+  std::function<ConnectionCounts()> connection_counts_;
 };
 
 }  // namespace camdepth::server

@@ -75,6 +75,11 @@ target_compile_definitions(test_scheduler PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_S
                            CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
 gtest_discover_tests(test_scheduler DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+add_executable(test_connections test_connections.cpp ${CMAKE_SOURCE_DIR}/server/connections.cpp)
+target_include_directories(test_connections PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(test_connections PRIVATE GTest::gtest_main Threads::Threads)
+gtest_discover_tests(test_connections DISCOVERY_TIMEOUT 60)
+
 add_executable(test_png test_png.cpp)
 target_link_libraries(test_png PRIVATE camdepth_io GTest::gtest_main)
 gtest_discover_tests(test_png DISCOVERY_TIMEOUT 60)
@@ -85,7 +90,7 @@ gtest_discover_tests(test_wire DISCOVERY_TIMEOUT 60)
 
 # Debian's python3 (with python3-jsonschema and python3-yaml), not whichever is first on PATH.
 find_program(CAMDEPTH_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
-foreach(t daemon client_cli install)
+foreach(t daemon connections client_cli install)
   add_test(NAME server_${t}
            COMMAND ${CAMDEPTH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_${t}.py)
   set_tests_properties(server_${t} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT

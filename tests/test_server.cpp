@@ -84,8 +84,7 @@ class ServerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // A long deadline: under the sanitizers 32 requests take longer than the default 30 s.
-    daemon_ = new DaemonProcess(
-        {"--http-threads", "40", "--queue-depth", "64", "--deadline-ms", "900000"});
+    daemon_ = new DaemonProcess({"--queue-depth", "64", "--deadline-ms", "900000"});
     ASSERT_FALSE(daemon_->url().empty()) << daemon_->log();
     ClientOptions o;
     o.url = daemon_->url();
@@ -258,7 +257,7 @@ TEST_F(ServerTest, ErrorsComeBackAsStatusWithTheProblemDetail) {
 }
 
 TEST(Client, RetriesA503UntilTheQueueHasRoom) {
-  DaemonProcess daemon({"--queue-depth", "1", "--max-batch", "1", "--http-threads", "24"});
+  DaemonProcess daemon({"--queue-depth", "1", "--max-batch", "1"});
   ASSERT_FALSE(daemon.url().empty()) << daemon.log();
   auto statuses = [&](int retries) {
     ClientOptions o;

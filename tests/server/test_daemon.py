@@ -274,7 +274,7 @@ def post_together(d, n):
 
 class Load(unittest.TestCase):
     def test_full_queue_answers_503_with_retry_after(self):
-        d = Daemon("--queue-depth", "2", "--max-batch", "1", "--http-threads", "32",
+        d = Daemon("--queue-depth", "2", "--max-batch", "1",
                    "--max-in-flight", "32")
         try:
             results = post_together(d, 24)
@@ -291,7 +291,7 @@ class Load(unittest.TestCase):
             self.assertEqual(d.terminate(), 0)
 
     def test_requests_beyond_max_in_flight_wait_for_a_place(self):
-        d = Daemon("--max-batch", "1", "--http-threads", "32", "--max-in-flight", "2")
+        d = Daemon("--max-batch", "1", "--max-in-flight", "2")
         try:
             body, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
                                     read_sample())
@@ -312,7 +312,8 @@ class Load(unittest.TestCase):
             self.assertEqual(d.terminate(), 0)
 
     def test_sigterm_lets_requests_in_flight_finish(self):
-        d = Daemon("--max-batch", "1", "--http-threads", "32", "--max-in-flight", "32")
+        d = Daemon("--max-batch", "1", "--max-in-flight", "32")
+        self.addCleanup(d.kill)  # a no-op once it stopped
         body, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
                                 read_sample())
         threads, results = concurrent(12, lambda i: d.request(

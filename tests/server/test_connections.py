@@ -1,0 +1,269 @@
+"""camdepthd against slow, stalled and too many clients: the real binary on loopback. Each
+case is what a hostile or broken client does (issue 16); every answer is checked against
+proto/openapi.yaml. Run by ctest (tests/CMakeLists.txt)."""
+import json
+import re
+import socket
+import threading
+import time
+import unittest
+
+from daemon import SAMPLE, Contract, Daemon, multipart
+
+CONTRACT = Contract()
+
+
+def read_sample():
+    with open(SAMPLE, "rb") as f:
+        return f.read()
+
+
+class Trickler:
+    """Connections that send a request line and then one header line a second, for ever:
+    slow-loris. From `source` (another loopback address is another client)."""
+
+    def __init__(self, port, n, source="127.0.0.1"):
+        self.socks = []
+        for _ in range(n):
+            s = socket.socket()
+            s.bind((source, 0))
+            s.connect(("127.0.0.1", port))
+            s.sendall(b"GET /v1/health/live HTTP/1.1\r\nHost: x\r\n")
+            self.socks.append(s)
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._trickle)
+        self.thread.start()
+
+    def _trickle(self):
+        while not self.stop.wait(1.0):
+            for s in self.socks:
+                try:
+                    s.sendall(b"X-Slow: 1\r\n")
+                except OSError:
+                    pass
+
+    def close(self):
+        self.stop.set()
+        self.thread.join()
+        for s in self.socks:
+            s.close()
+
+
+def read_response(sock, timeout=60):
+    """Everything the server sends until it closes: (status, headers, body)."""
+    sock.settimeout(timeout)
+    data = b""
+    while True:
+        chunk = sock.recv(65536)
+        if not chunk:
+            break
+        data += chunk
+    head, _, body = data.partition(b"\r\n\r\n")
+    lines = head.decode("latin-1").split("\r\n")
+    status = int(lines[0].split()[1])
+    headers = {k.strip().lower(): v.strip() for k, v in
+               (line.split(":", 1) for line in lines[1:] if ":" in line)}
+    return status, headers, body
+
+
+def request_from(port, source, path="/v1/health/live"):
+    """One GET from the loopback address `source`, answered or refused: (status, headers, body)."""
+    s = socket.socket()
+    try:
+        s.bind((source, 0))
+        s.connect(("127.0.0.1", port))
+        s.sendall(("GET %s HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n" % path).encode())
+        return read_response(s)
+    finally:
+        s.close()
+
+
+def metric(d, name):
+    text = d.request("GET", "/metrics")[2].decode()
+    m = re.search(r"^%s (\d+)$" % re.escape(name), text, re.M)
+    return int(m.group(1))
+
+
+class SlowClients(unittest.TestCase):
+    """One daemon with short deadlines and small limits."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.d = Daemon("--request-timeout-s", "3", "--idle-timeout-s", "2",
+                       "--max-header-bytes", "4096", "--max-body-bytes", "2000000",
+                       "--max-upload-bytes", "3000000")
+
+    @classmethod
+    def tearDownClass(cls):
+        assert cls.d.terminate() == 0, cls.d.log_text()
+
+    def connect(self):
+        s = socket.create_connection(("127.0.0.1", self.d.port))
+        self.addCleanup(s.close)
+        return s
+
+    def problem(self, status, headers, body, code, slug):
+        self.assertEqual(status, code, body)
+        CONTRACT.check("POST", "/v1/predict", status, headers, body)
+        self.assertEqual(json.loads(body)["type"], "urn:camdepth:problem:" + slug)
+
+    def test_a_trickled_header_is_cut_with_408(self):
+        s = self.connect()
+        s.sendall(b"GET /v1/health/live HTTP/1.1\r\n")
+        start = time.time()
+
+        def trickle():
+            try:
+                while time.time() - start < 20:
+                    s.sendall(b"X-Slow: 1\r\n")
+                    time.sleep(0.5)
+            except OSError:
+                pass  # the daemon closed the connection
+        t = threading.Thread(target=trickle)
+        t.start()
+        status, headers, body = read_response(s)
+        t.join()
+        self.assertEqual(status, 408, body)
+        self.assertEqual(json.loads(body)["type"], "urn:camdepth:problem:request-timeout")
+        self.assertGreaterEqual(time.time() - start, 2.5)  # cut at its deadline, not before
+        self.assertGreaterEqual(metric(self.d, "camdepth_http_request_timeouts_total"), 1)
+
+    def test_a_trickled_body_is_cut_with_408(self):
+        s = self.connect()
+        s.sendall(b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                  b"Content-Length: 100000\r\n\r\n")
+        start = time.time()
+        try:
+            while time.time() - start < 6:
+                s.sendall(b"0" * 100)
+                time.sleep(0.5)
+        except OSError:
+            pass
+        self.problem(*read_response(s), 408, "request-timeout")
+
+    def test_idle_connections_are_closed(self):
+        s = self.connect()
+        s.settimeout(30)
+        self.assertEqual(s.recv(1), b"")  # nothing sent: closed after idle_timeout_s
+        s = self.connect()
+        s.sendall(b"GET /v1/health/live HTTP/1.1\r\nHost: x\r\n\r\n")
+        s.settimeout(30)
+        first = s.recv(65536)
+        self.assertTrue(first.startswith(b"HTTP/1.1 200"), first)
+        self.assertIn(b"timeout=2", first)  # the Keep-Alive header says how long it waits
+        while s.recv(65536):  # then it waits idle_timeout_s for the next request
+            pass
+
+    def test_a_header_over_the_limit_gets_431(self):
+        s = self.connect()
+        s.sendall(b"GET /v1/health/live HTTP/1.1\r\nHost: x\r\n" +
+                  b"".join(b"X-Big-%d: %s\r\n" % (i, b"y" * 100) for i in range(60)) + b"\r\n")
+        status, headers, body = read_response(s)
+        self.assertEqual(status, 431, body)
+        self.assertEqual(json.loads(body)["type"], "urn:camdepth:problem:header-too-large")
+
+    def test_a_body_over_the_limit_is_refused_unread(self):
+        s = self.connect()
+        s.sendall(b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                  b"Content-Length: 50000000\r\n\r\n")
+        self.problem(*read_response(s), 413, "too-large")
+
+    def test_a_body_to_no_route_is_refused_unread(self):
+        s = self.connect()
+        s.sendall(b"PUT /v1/nothing HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n\r\n")
+        status, _, body = read_response(s)
+        self.assertEqual(status, 404, body)
+
+    def test_an_upload_waits_for_room_and_is_then_served(self):
+        # The first body takes 1.9 of the 3 MB and stalls; the second (1.5 MB) waits for its
+        # room, which comes when the first is cut at its deadline.
+        stalled = self.connect()
+        stalled.sendall(b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Type: application/json"
+                        b"\r\nContent-Length: 1900000\r\n\r\n" + b" " * 1000)
+        time.sleep(0.3)
+        sample = read_sample()
+        body, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
+                                sample + b"\0" * (1500000 - len(sample)))
+        status, headers, data = self.d.request("POST", "/v1/predict", body,
+                                               {"Content-Type": ctype})
+        CONTRACT.check("POST", "/v1/predict", status, headers, data)
+        self.assertEqual(status, 200, data)
+        self.problem(*read_response(stalled), 408, "request-timeout")
+
+
+class ConnectionLimits(unittest.TestCase):
+    def test_slow_loris_does_not_keep_others_waiting(self):
+        # 300 trickling connections, whose deadline never comes: a valid request is answered.
+        d = Daemon("--request-timeout-s", "600", "--idle-timeout-s", "600")
+        trickler = Trickler(d.port, 300)
+        try:
+            status, headers, body = d.request("GET", "/v1/health/ready", timeout=60)
+            self.assertEqual(status, 200, body)
+            form, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
+                                    read_sample())
+            status, headers, body = d.request("POST", "/v1/predict", form,
+                                              {"Content-Type": ctype}, timeout=120)
+            CONTRACT.check("POST", "/v1/predict", status, headers, body)
+            self.assertEqual(status, 200, body)
+            self.assertGreaterEqual(metric(d, "camdepth_http_connections_open"), 300)
+        finally:
+            trickler.close()
+            self.assertEqual(d.terminate(), 0)
+
+    def refused_then_served(self, port, source):
+        """Polls until a request from `source` is refused (the held connections' threads may
+        not all be counted yet), then returns its answer."""
+        for _ in range(100):
+            status, headers, body = request_from(port, source)
+            if status == 503:
+                return status, headers, body
+            time.sleep(0.1)
+        self.fail("no request from %s was refused" % source)
+
+    def test_connections_over_the_limits_get_503_with_retry_after(self):
+        d = Daemon("--max-connections", "12", "--max-connections-per-client", "4",
+                   "--request-timeout-s", "600", "--idle-timeout-s", "600")
+        held = []
+        try:
+            # One client (127.0.0.2) at its own limit: it is refused, another is served.
+            held.append(Trickler(d.port, 4, source="127.0.0.2"))
+            status, headers, body = self.refused_then_served(d.port, "127.0.0.2")
+            CONTRACT.check("POST", "/v1/predict", status, headers, body)  # any path may refuse
+            self.assertGreaterEqual(int(headers["retry-after"]), 1)
+            problem = json.loads(body)
+            self.assertEqual(problem["type"], "urn:camdepth:problem:too-many-connections")
+            self.assertIn("127.0.0.2", problem["detail"])
+            self.assertEqual(request_from(d.port, "127.0.0.1")[0], 200)
+
+            # Every client at the total limit: all are refused until connections close.
+            held.append(Trickler(d.port, 4, source="127.0.0.3"))
+            held.append(Trickler(d.port, 4, source="127.0.0.4"))
+            status, headers, body = self.refused_then_served(d.port, "127.0.0.1")
+            self.assertIn("max_connections 12", json.loads(body)["detail"])
+            held.pop().close()
+            for _ in range(100):
+                if request_from(d.port, "127.0.0.1")[0] == 200:
+                    break
+                time.sleep(0.1)
+            else:
+                self.fail("no place came free after connections closed")
+            self.assertGreaterEqual(metric(d, 'camdepth_http_connections_total{outcome="refused"}'),
+                                    2)
+        finally:
+            for t in held:
+                t.close()
+            self.assertEqual(d.terminate(), 0)
+
+    def test_stop_closes_stalled_connections_and_answers_the_rest(self):
+        d = Daemon("--request-timeout-s", "600", "--idle-timeout-s", "600")
+        trickler = Trickler(d.port, 20)
+        try:
+            start = time.time()
+            self.assertEqual(d.terminate(timeout=60), 0)
+            self.assertLess(time.time() - start, 30)  # not held up by the trickling clients
+        finally:
+            trickler.close()
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
