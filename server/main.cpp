@@ -4,7 +4,9 @@
 // failure (device, model, socket), 2 bad command line or config.
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -109,7 +111,24 @@ void watchdog_loop(const std::atomic<bool>& stop, const std::atomic<Scheduler*>&
   }
 }
 
+// Each connection holds a descriptor: the soft limit (often 1024) is raised towards the hard
+// one, and a warning says when max_connections cannot all be open.
+void raise_descriptor_limit(int max_connections) {
+  constexpr rlim_t kSpare = 64;  // model, cache, devices, listening socket, logs
+  const rlim_t needed = static_cast<rlim_t>(max_connections) + kSpare;
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0 || limit.rlim_cur >= needed) return;
+  limit.rlim_cur = std::min(needed, limit.rlim_max);
+  setrlimit(RLIMIT_NOFILE, &limit);
+  if (limit.rlim_cur < needed)
+    std::fprintf(stderr,
+                 "camdepthd: warning: %llu descriptors allowed (the hard limit), fewer than "
+                 "max_connections %d needs; raise LimitNOFILE or lower max_connections\n",
+                 static_cast<unsigned long long>(limit.rlim_cur), max_connections);
+}
+
 int serve(const Config& config) {
+  raise_descriptor_limit(config.max_connections);
   // Signals go to one thread (sigwait below), not to whichever thread happens to run.
   sigset_t signals;
   sigemptyset(&signals);
