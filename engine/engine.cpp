@@ -1,6 +1,7 @@
 #include "engine/engine.h"
 
 #include <algorithm>
+#include <chrono>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/device.h"
@@ -110,6 +111,7 @@ std::vector<Prediction> Engine::predict_batch(const std::vector<cv::Mat>& images
     geoms.push_back(geometry_for(im.cols, im.rows, k[i]));
   }
   std::vector<bool> done(images.size(), false);
+  int runs = 0;
   for (size_t i = 0; i < images.size(); ++i) {
     if (done[i]) continue;
     std::vector<const cv::Mat*> group_images;
@@ -124,7 +126,16 @@ std::vector<Prediction> Engine::predict_batch(const std::vector<cv::Mat>& images
       group_geoms.push_back(geoms[j]);
       group_out.push_back(&out[j]);
     }
+    const auto start = std::chrono::steady_clock::now();
     run_group(group_images, group_geoms, group_out);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (Prediction* p : group_out) {
+      p->batch_run = runs;
+      p->batch_size = static_cast<int>(group_out.size());
+      p->run_seconds = seconds;
+    }
+    ++runs;
   }
   return out;
 }

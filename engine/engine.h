@@ -35,6 +35,11 @@ struct Prediction {
   cv::Mat confidence;     // CV_32F in [0, 1]
   cv::Mat normals;        // CV_32FC3 unit vectors (x right, y down, z forward), camera frame
   Geometry geometry;      // how the image was fed to the network, intrinsics as used included
+  // How it ran. predict_batch runs the images of one valid network size as one pass; these say
+  // which pass of the call (0-based), how many images shared it, and its seconds.
+  int batch_run = 0;
+  int batch_size = 1;
+  double run_seconds = 0;
 };
 
 struct EngineInfo {

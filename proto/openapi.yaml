@@ -453,7 +453,10 @@ components:
         batch_size:
           type: integer
           minimum: 1
-          description: Requests run together with this one.
+          description: |
+            Requests that ran in the same network pass as this one (itself included). Requests
+            of one scheduler batch whose images fill the network input differently run as
+            separate passes, and each reports its own.
         outputs:
           type: object
           minProperties: 1

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "proto/wire.h"
@@ -321,9 +322,12 @@ HttpServer::HttpServer(std::vector<Route> routes, HttpOptions options, RequestOb
 HttpServer::~HttpServer() = default;
 
 int HttpServer::bind(const std::string& host, int port) {
+  errno = 0;
   const int bound = port == 0 ? impl_->server.bind_to_any_port(host)
                               : (impl_->server.bind_to_port(host, port) ? port : -1);
-  if (bound <= 0) throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port));
+  if (bound <= 0)
+    throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port) +
+                             (errno ? std::string(": ") + std::strerror(errno) : ""));
   impl_->server.listen_backlog(std::min(impl_->options.max_connections, 4096));
   return bound;
 }

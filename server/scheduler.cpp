@@ -149,12 +149,27 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
     }
     return;
   }
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  for (size_t i = 0; i < batch.size(); ++i)
-    batch[i]->result.set_value(JobResult{std::move(out[i]), waits[i], seconds,
-                                         static_cast<int>(batch.size()),
+  // The engine may split a batch into passes (same padded size, different valid sizes): each
+  // request and the metrics get the pass it really ran in.
+  std::vector<std::vector<double>> run_waits;
+  std::vector<std::pair<int, double>> runs;  // size, seconds
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const Prediction& p = out[i];
+    if (p.batch_run >= static_cast<int>(runs.size())) {
+      runs.resize(p.batch_run + 1);
+      run_waits.resize(p.batch_run + 1);
+    }
+    runs[p.batch_run] = {p.batch_size, p.run_seconds};
+    run_waits[p.batch_run].push_back(waits[i]);
+  }
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const int size = out[i].batch_size;
+    const double seconds = out[i].run_seconds;
+    batch[i]->result.set_value(JobResult{std::move(out[i]), waits[i], seconds, size,
                                          engines_[worker]->info().device_name});
-  if (observer_) observer_(static_cast<int>(batch.size()), seconds, waits);
+  }
+  if (observer_)
+    for (size_t r = 0; r < runs.size(); ++r) observer_(runs[r].first, runs[r].second, run_waits[r]);
 }
 
 void Scheduler::trim_when_idle(std::unique_lock<std::mutex>& lock) {

@@ -62,6 +62,15 @@ std::string body_with_outputs(const json& body, std::vector<io::EncodedOutput>& 
   return text;
 }
 
+// Takes the same time whatever the bytes sent, so that the token cannot be guessed byte by
+// byte from response times; only whether the lengths match shows.
+bool same_secret(const std::string& sent, const std::string& expected) {
+  unsigned char diff = sent.size() == expected.size() ? 0 : 1;
+  for (size_t i = 0; i < expected.size(); ++i)
+    diff |= static_cast<unsigned char>(expected[i] ^ (i < sent.size() ? sent[i] : 0));
+  return diff == 0;
+}
+
 }  // namespace
 
 Service::Service(Config config) : config_(std::move(config)) {
@@ -84,7 +93,7 @@ std::vector<Route> Service::routes() {
 
 void Service::authorize(const HttpRequest& r) const {
   if (token_.empty()) return;
-  if (r.header("authorization") == "Bearer " + token_) return;
+  if (same_secret(r.header("authorization"), "Bearer " + token_)) return;
   throw HttpError(401, "unauthorized", "Unauthorized",
                   r.header("authorization").empty() ? "a bearer token is required"
                                                     : "the bearer token is wrong",

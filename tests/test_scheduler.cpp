@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <malloc.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <thread>
@@ -18,7 +20,7 @@ namespace {
 const std::string kModel = CAMDEPTH_SHIPPED_MODEL;
 
 std::unique_ptr<Scheduler> make(int queue_depth, int max_batch, int wait_ms, int max_in_flight = 4,
-                                int idle_trim_ms = 2000) {
+                                int idle_trim_ms = 2000, BatchObserver observer = nullptr) {
   std::vector<std::unique_ptr<Engine>> engines;
   EngineOptions o;
   o.cache_dir = CAMDEPTH_KERNEL_CACHE;
@@ -27,7 +29,7 @@ std::unique_ptr<Scheduler> make(int queue_depth, int max_batch, int wait_ms, int
       std::move(engines),
       SchedulerOptions{queue_depth, max_batch, std::chrono::milliseconds(wait_ms), max_in_flight,
                        std::chrono::milliseconds(idle_trim_ms)},
-      nullptr);
+      std::move(observer));
   s->warm_up(64, 48, {50, 50, 32, 24});
   return s;
 }
@@ -77,6 +79,47 @@ TEST(Scheduler, SameSizeJobsShareABatch) {
     ASSERT_EQ(x.wait_for(std::chrono::seconds(40)), std::future_status::ready);
     EXPECT_EQ(x.get().batch_size, 3);
   }
+}
+
+TEST(Scheduler, MixedValidSizesAreReportedAsTheyRan) {
+  // Requests that pad to the same network size share a scheduler batch, but the engine runs
+  // each valid size as its own pass: the answers and the metrics must say so.
+  std::mutex m;
+  std::vector<int> observed;
+  auto s = make(16, 4, 60000, 4, 2000, [&](int n, double, const std::vector<double>& waits) {
+    std::lock_guard<std::mutex> lock(m);
+    observed.push_back(n);
+    EXPECT_EQ(static_cast<int>(waits.size()), n);
+  });
+  const Intrinsics k{80, 80, 48, 32};
+  const Geometry big = s->engine().geometry_for(96, 64, k);
+  int other_height = 0;
+  for (int h = 63; h > 32 && !other_height; --h) {
+    const Geometry g = s->engine().geometry_for(96, h, k);
+    if (g.padded_height == big.padded_height && g.padded_width == big.padded_width &&
+        g.valid_height != big.valid_height)
+      other_height = h;
+  }
+  ASSERT_GT(other_height, 0) << "no smaller image pads to the same network size";
+  std::vector<std::future<JobResult>> f;
+  {
+    const Scheduler::Arrival more(*s);
+    f.push_back(s->submit(image(96, 64, 60), k, in_seconds(120)));
+    f.push_back(s->submit(image(96, other_height, 90), k, in_seconds(120)));
+    f.push_back(s->submit(image(96, 64, 120), k, in_seconds(120)));
+  }
+  std::vector<int> sizes;
+  for (auto& x : f) {
+    ASSERT_EQ(x.wait_for(std::chrono::seconds(40)), std::future_status::ready);
+    const JobResult r = x.get();
+    sizes.push_back(r.batch_size);
+    EXPECT_EQ(r.batch_size, r.prediction.batch_size);
+    EXPECT_GT(r.inference_seconds, 0);
+  }
+  EXPECT_EQ(sizes, (std::vector<int>{2, 1, 2}));
+  std::lock_guard<std::mutex> lock(m);
+  std::sort(observed.begin(), observed.end());
+  EXPECT_EQ(observed, (std::vector<int>{1, 2}));
 }
 
 TEST(Scheduler, ALoneRequestDoesNotWaitForABatch) {

@@ -8,7 +8,7 @@ import threading
 import time
 import unittest
 
-from daemon import SAMPLE, Contract, Daemon, multipart
+from daemon import SAMPLE, Contract, Daemon, multipart, png_rgb
 
 CONTRACT = Contract()
 
@@ -263,6 +263,40 @@ class ConnectionLimits(unittest.TestCase):
             self.assertLess(time.time() - start, 30)  # not held up by the trickling clients
         finally:
             trickler.close()
+
+
+
+class Disconnects(unittest.TestCase):
+    def test_clients_that_leave_mid_inference_cost_nothing(self):
+        # Ten clients send a whole prediction and leave before the answer; then each of three
+        # clients with its own image size gets maps of its own size, and the daemon is sound.
+        d = Daemon("--max-batch", "4")
+        try:
+            form, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
+                                    read_sample())
+            head = ("POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Type: %s\r\n"
+                    "Content-Length: %d\r\n\r\n" % (ctype, len(form))).encode()
+            for _ in range(10):
+                s = socket.create_connection(("127.0.0.1", d.port))
+                s.sendall(head + form)
+                s.close()
+            for w, h in [(320, 240), (200, 150), (640, 480)]:
+                image = png_rgb(w, h)
+                body, ctype = multipart({"f": w * 0.8, "cx": w / 2, "cy": h / 2,
+                                         "outputs": "depth"}, image)
+                status, headers, data = d.request("POST", "/v1/predict", body,
+                                                  {"Content-Type": ctype})
+                CONTRACT.check("POST", "/v1/predict", status, headers, data)
+                self.assertEqual(status, 200, data)
+                self.assertEqual(json.loads(data)["image"], {"width": w, "height": h})
+            self.assertEqual(d.request("GET", "/v1/health/ready")[0], 200)
+            # The connections of the clients that left close (the one asking is still open).
+            deadline = time.time() + 30
+            while metric(d, "camdepth_http_connections_open") > 1 and time.time() < deadline:
+                time.sleep(0.1)
+            self.assertEqual(metric(d, "camdepth_http_connections_open"), 1)
+        finally:
+            self.assertEqual(d.terminate(), 0)
 
 
 if __name__ == "__main__":

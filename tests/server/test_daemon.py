@@ -5,12 +5,13 @@ import json
 import os
 import re
 import socket
+import subprocess
 import threading
 import time
 import unittest
 
-from daemon import (MODEL_ID, SAMPLE, WORK_DIR, Contract, Daemon, exr_info, multipart, png_info,
-                    png_rgb, png_with_declared_size, ply_vertices)
+from daemon import (CACHE_DIR, CAMDEPTHD, MODEL, MODEL_ID, SAMPLE, WORK_DIR, Contract, Daemon,
+                    exr_info, multipart, png_info, png_rgb, png_with_declared_size, ply_vertices)
 
 CONTRACT = Contract()
 ALL_OUTPUTS = ["inverse_depth", "depth", "confidence", "normals", "points", "preview"]
@@ -339,6 +340,51 @@ class Load(unittest.TestCase):
             self.assertEqual(exr_info(base64.b64decode(
                 json.loads(data)["outputs"]["depth"]["data"]))[:2], (640, 480))
         self.assertIn("camdepthd: stopped", d.log_text())
+
+
+class StartupFailures(unittest.TestCase):
+    """Each start that cannot work ends with one clear log line and the documented exit code:
+    2 for a bad command line or configuration, 1 for a failure at run time (README)."""
+
+    def start(self, listen="127.0.0.1:0", *flags, model=MODEL):
+        p = subprocess.run([CAMDEPTHD, "--listen", listen, "--cache-dir", CACHE_DIR,
+                            "--model", model, *flags], capture_output=True, text=True, timeout=300)
+        return p.returncode, p.stderr
+
+    def model_file(self, name, data):
+        os.makedirs(WORK_DIR, exist_ok=True)
+        path = os.path.join(WORK_DIR, name)
+        with open(path, "wb") as f:
+            f.write(data)
+        return path
+
+    def test_bad_model_files_devices_and_ports(self):
+        with open(MODEL, "rb") as f:
+            shipped = f.read()
+        truncated = self.model_file("truncated.safetensors", shipped[:len(shipped) // 2])
+        corrupt = self.model_file("corrupt.safetensors", os.urandom(5000))
+        taken = socket.socket()
+        taken.bind(("127.0.0.1", 0))
+        taken.listen(1)
+        self.addCleanup(taken.close)
+        cases = [
+            ("missing model", dict(model=os.path.join(WORK_DIR, "none.safetensors")), 2,
+             "no such file"),
+            ("truncated model", dict(model=truncated), 1, "outside the data section"),
+            ("corrupt model", dict(model=corrupt), 1, corrupt),
+            ("unknown device", dict(flags=("--device", "no-such-device")), 1,
+             "no OpenCL device name contains 'no-such-device'"),
+            ("port in use", dict(listen="127.0.0.1:%d" % taken.getsockname()[1]), 1,
+             "Address already in use"),
+            ("bad limit", dict(flags=("--max-connections", "0")), 2, "max_connections"),
+        ]
+        for name, how, code, message in cases:
+            with self.subTest(name):
+                rc, log = self.start(how.get("listen", "127.0.0.1:0"), *how.get("flags", ()),
+                                     model=how.get("model", MODEL))
+                self.assertEqual(rc, code, log)
+                self.assertIn(message, log)
+                self.assertNotIn("Sanitizer", log)
 
 
 class Systemd(unittest.TestCase):
