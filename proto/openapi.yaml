@@ -28,7 +28,9 @@ info:
     `max_connections` (or `max_connections_per_client` from one address) gets 503
     (`too-many-connections`) with `Retry-After` before its request is read; each then closes.
     A body that finds no room under `max_upload_bytes` within its deadline gets 503
-    (`uploads-full`). The responses below list these for the predict paths.
+    (`uploads-full`). Past `max_request_rate_per_client` requests a second from one address,
+    a request gets 429 (`rate-limited`) with `Retry-After` (the health probes are exempt).
+    The responses below list these for the predict paths.
 
     When a bearer token is configured, `/v1/predict`, `/predict` and `/v1/model` need
     `Authorization: Bearer <token>`; the health probes and `/metrics` do not.
@@ -74,6 +76,8 @@ paths:
           $ref: "#/components/responses/Problem"
         "422":
           $ref: "#/components/responses/Problem"
+        "429":
+          $ref: "#/components/responses/RateLimited"
         "503":
           $ref: "#/components/responses/Unavailable"
         "504":
@@ -114,6 +118,8 @@ paths:
           $ref: "#/components/responses/Problem"
         "422":
           $ref: "#/components/responses/Problem"
+        "429":
+          $ref: "#/components/responses/RateLimited"
         "503":
           $ref: "#/components/responses/Unavailable"
         "504":
@@ -133,6 +139,8 @@ paths:
                 $ref: "#/components/schemas/ModelInfo"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "429":
+          $ref: "#/components/responses/RateLimited"
         "503":
           $ref: "#/components/responses/Unavailable"
   /v1/health/live:
@@ -172,7 +180,9 @@ paths:
         camdepth_http_requests_total{endpoint,status}, camdepth_http_request_duration_seconds
         {endpoint} (histogram), camdepth_inference_duration_seconds (histogram, one batch),
         camdepth_queue_wait_seconds (histogram), camdepth_batch_size (histogram),
-        camdepth_queue_depth, camdepth_ready, camdepth_device_info{worker,device}.
+        camdepth_queue_depth, camdepth_ready, camdepth_device_info{worker,device},
+        camdepth_http_connections_open, camdepth_http_connections_total{outcome},
+        camdepth_http_request_timeouts_total, camdepth_http_rate_limited_total.
       security:
         - {}
       responses:
@@ -182,6 +192,8 @@ paths:
             text/plain:
               schema:
                 type: string
+        "429":
+          $ref: "#/components/responses/RateLimited"
 components:
   securitySchemes:
     bearer:
@@ -264,6 +276,15 @@ components:
         WWW-Authenticate:
           schema:
             type: string
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    RateLimited:
+      description: Over max_request_rate_per_client requests a second from this address.
+      headers:
+        Retry-After:
+          $ref: "#/components/headers/RetryAfter"
       content:
         application/problem+json:
           schema:
@@ -581,7 +602,7 @@ components:
         undecodable-image, unauthorized, not-acceptable, too-large, unsupported-media-type,
         invalid-intrinsics, invalid-input, queue-full, unavailable, deadline-exceeded,
         not-found, method-not-allowed, uri-too-long, request-timeout, header-too-large,
-        too-many-connections, uploads-full, internal.
+        too-many-connections, uploads-full, rate-limited, internal.
       required: [type, title, status, detail]
       properties:
         type:

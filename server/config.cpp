@@ -66,6 +66,8 @@ void set_key(Config& c, const std::string& key, const std::string& v) {
     return void(c.max_connections = int(integer(key, v, 1, 100000)));
   if (key == "max_connections_per_client")
     return void(c.max_connections_per_client = int(integer(key, v, 0, 100000)));
+  if (key == "max_request_rate_per_client")
+    return void(c.max_request_rate_per_client = int(integer(key, v, 0, 1000000)));
   if (key == "max_upload_bytes") return void(c.max_upload_bytes = integer(key, v, 1024, 1ll << 40));
   if (key == "max_header_bytes")
     return void(c.max_header_bytes = int(integer(key, v, 1024, 1 << 24)));

@@ -26,6 +26,7 @@ struct Config {
   // What HTTP clients may hold (server/connections.h, server/http_socket.h).
   int max_connections = 1024;              // open at once; "http_threads" is its former name
   int max_connections_per_client = 0;      // from one address; 0: no limit
+  int max_request_rate_per_client = 0;     // requests a second from one address; 0: no limit
   long long max_upload_bytes = 1ll << 30;  // request bodies received or held at once
   int max_header_bytes = 32 << 10;
   int request_timeout_s = 30;  // from a request's first byte to its last

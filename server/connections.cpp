@@ -1,5 +1,7 @@
 #include "server/connections.h"
 
+#include <algorithm>
+#include <iterator>
 #include <utility>
 
 namespace camdepth::server {
@@ -88,6 +90,34 @@ void ConnectionTable::release_upload(long long bytes) {
     upload_bytes_ -= bytes;
   }
   upload_freed_.notify_all();
+}
+
+double ConnectionTable::take_request(const std::string& client) {
+  const double rate = limits_.max_request_rate_per_client;
+  if (rate <= 0) return 0;
+  const double burst = std::max(1.0, rate);
+  const auto now = std::chrono::steady_clock::now();
+  auto refill = [&](const Allowance& a) {
+    return std::min(burst,
+                    a.tokens + std::chrono::duration<double>(now - a.refilled).count() * rate);
+  };
+  std::lock_guard<std::mutex> lock(mutex_);
+  // Addresses whose allowance is full again are forgotten, so the table stays small.
+  if (allowances_.size() > 4096)
+    for (auto it = allowances_.begin(); it != allowances_.end();)
+      it = refill(it->second) >= burst ? allowances_.erase(it) : std::next(it);
+  auto [it, fresh] = allowances_.try_emplace(client, Allowance{burst, now});
+  Allowance& a = it->second;
+  if (!fresh) {
+    a.tokens = refill(a);
+    a.refilled = now;
+  }
+  if (a.tokens >= 1) {
+    a.tokens -= 1;
+    return 0;
+  }
+  ++counts_.rate_limited;
+  return (1 - a.tokens) / rate;
 }
 
 void ConnectionTable::count_read_timeout() {

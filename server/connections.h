@@ -18,6 +18,8 @@ struct ConnectionLimits {
   int max_connections = 1024;              // open at once, all clients together
   int max_per_client = 0;                  // open at once from one address; 0: no limit
   long long max_upload_bytes = 1ll << 30;  // request bodies being received or held, in all
+  // Requests a second from one address, with a burst of as many (at least one); 0: no limit.
+  double max_request_rate_per_client = 0;
 };
 
 struct ConnectionCounts {
@@ -25,6 +27,7 @@ struct ConnectionCounts {
   uint64_t accepted = 0;
   uint64_t refused = 0;        // over a connection limit
   uint64_t read_timeouts = 0;  // cut because a request did not arrive within its deadline
+  uint64_t rate_limited = 0;   // requests refused over a client's request rate
 };
 
 class ConnectionTable {
@@ -65,6 +68,10 @@ class ConnectionTable {
   };
   Upload reserve_upload(long long bytes, std::chrono::steady_clock::time_point deadline);
 
+  // Takes one request from the client's allowance: 0 when it may run, else the seconds until
+  // it may (token bucket per address).
+  double take_request(const std::string& client);
+
   void count_read_timeout();
   ConnectionCounts counts() const;
   const ConnectionLimits& limits() const { return limits_; }
@@ -77,6 +84,11 @@ class ConnectionTable {
   mutable std::mutex mutex_;
   std::condition_variable upload_freed_;
   std::map<std::string, int> per_client_;
+  struct Allowance {
+    double tokens = 0;
+    std::chrono::steady_clock::time_point refilled;
+  };
+  std::map<std::string, Allowance> allowances_;
   long long upload_bytes_ = 0;
   ConnectionCounts counts_;
 };

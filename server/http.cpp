@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -149,8 +150,29 @@ struct HttpServer::Impl {
               httplib::Response& out) {
     const auto start = std::chrono::steady_clock::now();
     const HttpRequest req = convert(r, request_id(r), body);
-    HttpResponse res = dispatch(route, req);
+    HttpResponse res;
+    try {
+      check_rate(route, r);
+      res = dispatch(route, req);
+    } catch (const HttpError& e) {
+      res = problem_response(e.status, e.slug, e.title, e.what(), req.id);
+      res.headers = e.headers;
+    }
     finish(route.name, req, std::move(res), start, out);
+  }
+
+  // 429 past the client's request rate, before anything else is done for the request.
+  void check_rate(const Route& route, const httplib::Request& r) {
+    if (!route.rate_limited) return;
+    const double wait = table.take_request(r.remote_addr);
+    if (wait <= 0) return;
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%g", options.max_request_rate_per_client);
+    throw HttpError(
+        429, "rate-limited", "Too Many Requests",
+        std::string("more than ") + rate + " requests a second from " + r.remote_addr +
+            " (max_request_rate_per_client); retry later",
+        {{"Retry-After", std::to_string(std::max(1, static_cast<int>(std::ceil(wait))))}});
   }
 
   void finish(const std::string& endpoint, const HttpRequest& req, HttpResponse&& res,
@@ -192,6 +214,11 @@ struct HttpServer::Impl {
       return refuse_body(
           endpoint, r,
           HttpError(404, "not-found", "Not Found", "no route for " + r.method + " " + r.path), out);
+    try {
+      check_rate(*route, r);
+    } catch (const HttpError& e) {
+      return refuse_body(endpoint, r, e, out);
+    }
     const ConnectionTable::Upload upload = server.reserve_upload(declared);
     if (!upload)
       return refuse_body(endpoint, r,
@@ -271,6 +298,8 @@ ConnectionLimits connection_limits(const HttpOptions& o) {
   l.max_connections = o.max_connections;
   l.max_per_client = o.max_connections_per_client;
   l.max_upload_bytes = o.max_upload_bytes;
+  l.max_request_rate_per_client = o.max_request_rate_per_client;
+  l.max_request_rate_per_client = o.max_request_rate_per_client;
   return l;
 }
 

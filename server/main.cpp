@@ -143,6 +143,7 @@ int serve(const Config& config) {
   http.max_upload_bytes = config.max_upload_bytes;
   http.max_connections = config.max_connections;
   http.max_connections_per_client = config.max_connections_per_client;
+  http.max_request_rate_per_client = config.max_request_rate_per_client;
   http.max_header_bytes = config.max_header_bytes;
   http.request_timeout_s = config.request_timeout_s;
   http.idle_timeout_s = config.idle_timeout_s;

@@ -119,6 +119,10 @@ std::string Metrics::render(int queue_depth, bool ready, const std::vector<std::
        "request_timeout_s.\n"
     << "# TYPE camdepth_http_request_timeouts_total counter\n"
     << "camdepth_http_request_timeouts_total " << connections.read_timeouts << "\n"
+    << "# HELP camdepth_http_rate_limited_total Requests refused over a client's request "
+       "rate.\n"
+    << "# TYPE camdepth_http_rate_limited_total counter\n"
+    << "camdepth_http_rate_limited_total " << connections.rate_limited << "\n"
     << "# HELP camdepth_device_info The OpenCL device of each worker.\n"
     << "# TYPE camdepth_device_info gauge\n";
   for (size_t i = 0; i < devices.size(); ++i)

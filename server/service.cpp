@@ -85,8 +85,8 @@ std::vector<Route> Service::routes() {
       {"POST", "/v1/predict", "predict", bind(&Service::predict)},
       {"POST", "/predict", "predict", bind(&Service::predict)},
       {"GET", "/v1/model", "model", bind(&Service::model)},
-      {"GET", "/v1/health/live", "live", bind(&Service::live)},
-      {"GET", "/v1/health/ready", "ready", bind(&Service::ready)},
+      {"GET", "/v1/health/live", "live", bind(&Service::live), false},
+      {"GET", "/v1/health/ready", "ready", bind(&Service::ready), false},
       {"GET", "/metrics", "metrics", bind(&Service::prometheus)},
   };
 }

@@ -78,6 +78,23 @@ TEST(ConnectionTable, ABodyLargerThanTheBudgetStillRunsAlone) {
   EXPECT_FALSE(table.reserve_upload(1, Clock::now()));
 }
 
+TEST(ConnectionTable, RequestRatePerClientIsATokenBucket) {
+  ConnectionLimits l = limits(10, 0, 1000);
+  l.max_request_rate_per_client = 5;
+  ConnectionTable table(l);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(table.take_request("10.0.0.1"), 0) << i;  // the burst
+  const double wait = table.take_request("10.0.0.1");
+  EXPECT_GT(wait, 0);
+  EXPECT_LE(wait, 0.2 + 1e-9);                   // one token comes every 1/5 s
+  EXPECT_EQ(table.take_request("10.0.0.2"), 0);  // another address has its own allowance
+  std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  EXPECT_EQ(table.take_request("10.0.0.1"), 0);
+  EXPECT_EQ(table.counts().rate_limited, 1u);
+
+  ConnectionTable unlimited(limits(10, 0, 1000));
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(unlimited.take_request("10.0.0.1"), 0);
+}
+
 TEST(ConnectionTable, CountsStayExactUnderThreads) {
   ConnectionTable table(limits(8, 0, 1 << 20));
   std::atomic<int> admitted{0}, refused{0};

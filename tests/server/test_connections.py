@@ -254,6 +254,25 @@ class ConnectionLimits(unittest.TestCase):
                 t.close()
             self.assertEqual(d.terminate(), 0)
 
+    def test_a_client_over_its_request_rate_gets_429(self):
+        d = Daemon("--max-request-rate-per-client", "2")
+        try:
+            answers = [request_from(d.port, "127.0.0.5", "/v1/model") for _ in range(20)]
+            limited = [a for a in answers if a[0] == 429]
+            self.assertTrue(limited, [a[0] for a in answers])
+            self.assertEqual({a[0] for a in answers}, {200, 429})
+            status, headers, body = limited[0]
+            CONTRACT.check("GET", "/v1/model", status, headers, body)
+            self.assertGreaterEqual(int(headers["retry-after"]), 1)
+            self.assertEqual(json.loads(body)["type"], "urn:camdepth:problem:rate-limited")
+            # The health probes are exempt, and other addresses have their own allowance.
+            probes = [request_from(d.port, "127.0.0.5", "/v1/health/live")[0] for _ in range(10)]
+            self.assertEqual(probes, [200] * 10)
+            self.assertEqual(request_from(d.port, "127.0.0.1", "/v1/model")[0], 200)
+            self.assertGreaterEqual(metric(d, "camdepth_http_rate_limited_total"), len(limited))
+        finally:
+            self.assertEqual(d.terminate(), 0)
+
     def test_stop_closes_stalled_connections_and_answers_the_rest(self):
         d = Daemon("--request-timeout-s", "600", "--idle-timeout-s", "600")
         trickler = Trickler(d.port, 20)
