@@ -2,13 +2,16 @@
 case is what a hostile or broken client does (issue 16); every answer is checked against
 proto/openapi.yaml. Run by ctest (tests/CMakeLists.txt)."""
 import json
+import os
 import re
 import socket
+import subprocess
+import sys
 import threading
 import time
 import unittest
 
-from daemon import SAMPLE, Contract, Daemon, multipart, png_rgb
+from daemon import SAMPLE, SOURCE_DIR, Contract, Daemon, multipart, png_rgb
 
 CONTRACT = Contract()
 
@@ -309,11 +312,50 @@ class Disconnects(unittest.TestCase):
                 self.assertEqual(status, 200, data)
                 self.assertEqual(json.loads(data)["image"], {"width": w, "height": h})
             self.assertEqual(d.request("GET", "/v1/health/ready")[0], 200)
-            # The connections of the clients that left close (the one asking is still open).
+            # The connections of the clients that left close: at some point only the one
+            # asking is open (the one asked just before may still be closing).
             deadline = time.time() + 30
-            while metric(d, "camdepth_http_connections_open") > 1 and time.time() < deadline:
+            while True:
+                open_now = metric(d, "camdepth_http_connections_open")
+                if open_now <= 1 or time.time() > deadline:
+                    break
                 time.sleep(0.1)
-            self.assertEqual(metric(d, "camdepth_http_connections_open"), 1)
+            self.assertEqual(open_now, 1)
+        finally:
+            self.assertEqual(d.terminate(), 0)
+
+
+
+class Load(unittest.TestCase):
+    """tools/reliability/load.py, bounded: every answer is checked against its own image."""
+
+    def run_load(self, d, *flags):
+        tool = os.path.join(SOURCE_DIR, "tools", "reliability", "load.py")
+        p = subprocess.run([sys.executable, tool, "--port", str(d.port), "--pid",
+                            str(d.proc.pid), "--sample-every", "1", "--warm-up", "0", *flags],
+                           capture_output=True, text=True, timeout=300)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        return json.loads(p.stdout)
+
+    def test_at_capacity_every_answer_is_its_own(self):
+        d = Daemon()
+        try:
+            report = self.run_load(d, "--connections", "12", "--seconds", "8")
+            self.assertGreater(report["statuses"]["200"], 0)
+            self.assertEqual(report["failure_count"], 0)
+            self.assertEqual(report["metrics_counted"], report["expected_counted"])
+        finally:
+            self.assertEqual(d.terminate(), 0)
+
+    def test_above_capacity_the_rest_get_503_or_504(self):
+        d = Daemon("--queue-depth", "2", "--max-batch", "2", "--max-in-flight", "4")
+        try:
+            report = self.run_load(d, "--connections", "32", "--seconds", "8",
+                                   "--deadline-ms", "2000")
+            self.assertGreater(report["statuses"].get("200", 0), 0)
+            self.assertGreater(report["statuses"].get("503", 0) +
+                               report["statuses"].get("504", 0), 0, report)
+            self.assertNotIn("connection-error", report["statuses"])
         finally:
             self.assertEqual(d.terminate(), 0)
 
