@@ -47,6 +47,7 @@ add_library(camdepth_engine STATIC
   engine/device.cpp
   engine/device_params.cpp
   engine/engine.cpp
+  engine/faults.cpp
   engine/executor.cpp
   engine/graph.cpp
   engine/model.cpp

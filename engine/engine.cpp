@@ -30,6 +30,7 @@ std::unique_ptr<Engine> Engine::create(Model model, const EngineOptions& options
     if (r.fixed_width <= 0) r.longest_side = a.default_longest_side;
   }
   e->device_ = Device::open(options.device, options.cache_dir);
+  if (options.faults) e->fault_generation_ = options.faults->on_create();
   const int m = e->model_.arch.size_multiple;
   const Graph nominal = build_graph(e->model_.arch, 1, m, m);
   try {
@@ -162,6 +163,9 @@ void Engine::run_group(const std::vector<const cv::Mat*>& images,
 
   std::lock_guard<std::mutex> lock(mutex_);
   try {
+    if (options_.faults)
+      if (const int code = options_.faults->on_run(fault_generation_))
+        throw cl::Error(code, "injected fault");
     Executor& ex = plan_for(n, g0.padded_height, g0.padded_width);
     cl::Context& ctx = device_->context();
     cl::CommandQueue& q = device_->queue();

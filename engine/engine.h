@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/camera.h"
+#include "engine/faults.h"
 #include "engine/model.h"
 
 namespace camdepth {
@@ -27,7 +28,8 @@ struct EngineOptions {
   std::string cache_dir;  // kernel binary cache; "" = the default location (see device.h)
   WorkingResolution resolution;  // unset: the model's default size or longest side
   Limits limits;
-  int max_cached_plans = 4;  // input shapes whose buffers stay allocated
+  int max_cached_plans = 4;           // input shapes whose buffers stay allocated
+  std::shared_ptr<FaultPlan> faults;  // tests only: failures to inject (engine/faults.h)
 };
 
 struct Prediction {
@@ -77,6 +79,7 @@ class Engine {
   Model model_;
   EngineOptions options_;
   EngineInfo info_;
+  int fault_generation_ = 0;  // this engine's number in options_.faults
   std::unique_ptr<Device> device_;
   std::unique_ptr<std::map<std::string, PackedConv>> weights_;
   mutable std::mutex mutex_;  // guards the plans and the device queue

@@ -602,7 +602,7 @@ components:
         undecodable-image, unauthorized, not-acceptable, too-large, unsupported-media-type,
         invalid-intrinsics, invalid-input, queue-full, unavailable, deadline-exceeded,
         not-found, method-not-allowed, uri-too-long, request-timeout, header-too-large,
-        too-many-connections, uploads-full, rate-limited, internal.
+        too-many-connections, uploads-full, rate-limited, device-error, internal.
       required: [type, title, status, detail]
       properties:
         type:

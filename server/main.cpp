@@ -80,22 +80,29 @@ CommandLine parse_command_line(int argc, char** argv) {
   return cl;
 }
 
-std::vector<std::unique_ptr<Engine>> load_engines(const Config& c) {
-  std::vector<std::unique_ptr<Engine>> engines;
-  for (const std::string& device : c.devices) {
-    EngineOptions opt;
-    opt.device = device;
-    opt.cache_dir = c.cache_dir;
-    opt.resolution.longest_side = c.longest_side;
-    opt.limits.max_pixels = c.max_pixels;
-    opt.limits.max_side = c.max_side;
-    engines.push_back(Engine::create(c.model, opt));
-    const EngineInfo& info = engines.back()->info();
-    std::fprintf(stderr, "camdepthd: model %s (version %s) on %s, kernels %s in %.2f s\n",
-                 info.model_id.c_str(), info.model_version.c_str(), info.device_name.c_str(),
-                 info.kernels_from_cache ? "from the cache" : "built", info.kernel_build_seconds);
-  }
-  return engines;
+// Failures to inject, for the daemon's fault tests (engine/faults.h); never set in service.
+std::shared_ptr<FaultPlan> injected_faults() {
+  const char* spec = std::getenv("CAMDEPTH_INJECT_FAULTS");
+  if (!spec || !*spec) return nullptr;
+  std::fprintf(stderr, "camdepthd: CAMDEPTH_INJECT_FAULTS=%s: injecting device failures\n", spec);
+  return FaultPlan::parse(spec);
+}
+
+std::unique_ptr<Engine> make_engine(const Config& c, const std::string& device,
+                                    const std::shared_ptr<FaultPlan>& faults) {
+  EngineOptions opt;
+  opt.device = device;
+  opt.cache_dir = c.cache_dir;
+  opt.resolution.longest_side = c.longest_side;
+  opt.limits.max_pixels = c.max_pixels;
+  opt.limits.max_side = c.max_side;
+  opt.faults = faults;
+  std::unique_ptr<Engine> engine = Engine::create(c.model, opt);
+  const EngineInfo& info = engine->info();
+  std::fprintf(stderr, "camdepthd: model %s (version %s) on %s, kernels %s in %.2f s\n",
+               info.model_id.c_str(), info.model_version.c_str(), info.device_name.c_str(),
+               info.kernels_from_cache ? "from the cache" : "built", info.kernel_build_seconds);
+  return engine;
 }
 
 // Pings the systemd watchdog while the workers check in; a worker stuck longer than the
@@ -167,11 +174,19 @@ int serve(const Config& config) {
     so.max_batch = config.max_batch;
     so.max_in_flight = config.max_in_flight;
     so.batch_wait = std::chrono::milliseconds(config.batch_wait_ms);
+    const std::shared_ptr<FaultPlan> faults = injected_faults();
+    std::vector<std::unique_ptr<Engine>> engines;
+    for (const std::string& device : config.devices)
+      engines.push_back(make_engine(config, device, faults));
     scheduler = std::make_unique<Scheduler>(
-        load_engines(config), so, [&service](int n, double s, const std::vector<double>& q) {
+        std::move(engines), so,
+        [&service](int n, double s, const std::vector<double>& q) {
           service.metrics().batch(n, s, q);
+        },
+        [&config, faults](size_t worker) {
+          return make_engine(config, config.devices[worker], faults);
         });
-    const WorkingResolution& r = scheduler->engine().resolution();
+    const WorkingResolution r = scheduler->engine()->resolution();
     const int side = r.fixed_width > 0 ? r.fixed_width : r.longest_side;
     scheduler->warm_up(side, side * 3 / 4,
                        Intrinsics{side * 0.8, side * 0.8, side / 2.0, side * 3 / 8.0});

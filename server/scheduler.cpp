@@ -3,8 +3,15 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <opencv2/core.hpp>
+
+#include "engine/error.h"
 
 namespace camdepth::server {
+namespace {
+const char* const kNoWorkingDevice = "no worker has a working device: its engine is being rebuilt";
+}  // namespace
 
 struct Scheduler::Job {
   cv::Mat image;
@@ -15,9 +22,21 @@ struct Scheduler::Job {
 };
 
 Scheduler::Scheduler(std::vector<std::unique_ptr<Engine>> engines, SchedulerOptions options,
-                     BatchObserver observer)
-    : engines_(std::move(engines)), options_(options), observer_(std::move(observer)) {
+                     BatchObserver observer, EngineFactory rebuild)
+    : rebuild_(std::move(rebuild)), options_(options), observer_(std::move(observer)) {
+  for (auto& e : engines) engines_.push_back(std::move(e));
+  healthy_.assign(engines_.size(), true);
   beats_.assign(engines_.size(), Clock::now());
+}
+
+std::shared_ptr<const Engine> Scheduler::engine() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return engines_.front();
+}
+
+std::vector<std::shared_ptr<const Engine>> Scheduler::engines() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {engines_.begin(), engines_.end()};
 }
 
 Scheduler::~Scheduler() { shutdown(); }
@@ -67,7 +86,7 @@ std::future<JobResult> Scheduler::submit(const cv::Mat& rgb, const Intrinsics& k
   auto job = std::make_unique<Job>();
   job->image = rgb;
   job->k = k;
-  const Geometry g = engines_.front()->geometry_for(rgb.cols, rgb.rows, k);
+  const Geometry g = engine()->geometry_for(rgb.cols, rgb.rows, k);
   job->network_size = {g.padded_width, g.padded_height};
   job->enqueued = Clock::now();
   job->deadline = deadline;
@@ -76,6 +95,8 @@ std::future<JobResult> Scheduler::submit(const cv::Mat& rgb, const Intrinsics& k
     std::lock_guard<std::mutex> lock(mutex_);
     if (!accepting_)
       throw NotAccepting(stopping_ ? "the service is shutting down" : "the model is not ready");
+    if (std::find(healthy_.begin(), healthy_.end(), true) == healthy_.end())
+      throw NotAccepting(kNoWorkingDevice);
     if (static_cast<int>(queue_.size()) >= options_.queue_depth)
       throw QueueFull("the request queue is full (" + std::to_string(options_.queue_depth) +
                       " requests)");
@@ -133,12 +154,23 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
     ks.push_back(j->k);
     waits.push_back(std::chrono::duration<double>(start - j->enqueued).count());
   }
+  std::shared_ptr<Engine> engine;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    engine = engines_[worker];
+  }
   std::vector<Prediction> out;
   try {
-    out = engines_[worker]->predict_batch(images, ks);
+    out = engine->predict_batch(images, ks);
   } catch (...) {
     if (batch.size() == 1) {
       batch.front()->result.set_exception(std::current_exception());
+      try {
+        throw;
+      } catch (const Error& e) {
+        if (e.kind() == ErrorKind::kDevice) recover(worker, e.what());
+      } catch (...) {
+      }
       return;
     }
     // One job's failure must not fail the others: run each on its own.
@@ -165,8 +197,8 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
   for (size_t i = 0; i < batch.size(); ++i) {
     const int size = out[i].batch_size;
     const double seconds = out[i].run_seconds;
-    batch[i]->result.set_value(JobResult{std::move(out[i]), waits[i], seconds, size,
-                                         engines_[worker]->info().device_name});
+    batch[i]->result.set_value(
+        JobResult{std::move(out[i]), waits[i], seconds, size, engine->info().device_name});
   }
   if (observer_)
     for (size_t r = 0; r < runs.size(); ++r) observer_(runs[r].first, runs[r].second, run_waits[r]);
@@ -212,7 +244,66 @@ void Scheduler::shutdown() {
 
 bool Scheduler::ready() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return accepting_;
+  return accepting_ && std::find(healthy_.begin(), healthy_.end(), true) != healthy_.end();
+}
+
+std::string Scheduler::why_not_ready() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (stopping_) return "the service is shutting down";
+  if (!accepting_) return "the model is not ready yet";
+  if (std::find(healthy_.begin(), healthy_.end(), true) == healthy_.end()) return kNoWorkingDevice;
+  return "";
+}
+
+namespace {
+
+// One small prediction: whether the engine's device still runs.
+bool runs(const Engine& e) {
+  try {
+    e.predict(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(128)), {50, 50, 32, 24});
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+void Scheduler::recover(size_t worker, const std::string& what) {
+  std::shared_ptr<Engine> engine;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    engine = engines_[worker];
+  }
+  if (runs(*engine)) return;  // a passing failure (one enqueue, one allocation)
+  std::fprintf(stderr, "camdepthd: worker %zu: its device failed (%s); rebuilding its engine\n",
+               worker, what.c_str());
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    healthy_[worker] = false;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_ && rebuild_) {
+    beats_[worker] = Clock::now();
+    lock.unlock();
+    std::shared_ptr<Engine> fresh;
+    try {
+      fresh = rebuild_(worker);
+      if (!runs(*fresh)) throw Error(ErrorKind::kDevice, "the rebuilt engine does not run");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "camdepthd: worker %zu: rebuilding failed: %s; retrying in 2 s\n",
+                   worker, e.what());
+      fresh.reset();
+    }
+    lock.lock();
+    if (fresh) {
+      engines_[worker] = std::move(fresh);
+      healthy_[worker] = true;
+      std::fprintf(stderr, "camdepthd: worker %zu: engine rebuilt, back in service\n", worker);
+      return;
+    }
+    wake_.wait_for(lock, std::chrono::seconds(2), [&] { return stopping_; });
+  }
 }
 
 int Scheduler::depth() const {

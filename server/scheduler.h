@@ -11,8 +11,12 @@
 // daemon's memory does not grow with the number of connections. shutdown() stops
 // accepting, lets the workers finish every queued job, and joins them.
 //
-// Thread-safety: submit(), depth(), ready(), the heartbeat, Arrival and Admission may be used
-// from any thread.
+// A device error fails the requests it hit (the engine's Error). The worker then probes its
+// engine; if the probe fails too (a lost device), the worker leaves service, ready() turns
+// false while no worker is left, and the engine is rebuilt (EngineFactory) until it works.
+//
+// Thread-safety: submit(), depth(), ready(), the heartbeat, engine(), Arrival and Admission may
+// be used from any thread.
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -60,11 +64,14 @@ struct SchedulerOptions {
 // Called by a worker after each batch, for metrics: batch size, inference seconds, and the
 // queue seconds of each job.
 using BatchObserver = std::function<void(int, double, const std::vector<double>&)>;
+// Makes a worker's engine anew, after its device failed (a lost device, a reset GPU).
+using EngineFactory = std::function<std::unique_ptr<Engine>(size_t worker)>;
 
 class Scheduler {
  public:
+  // Without a factory, a worker whose device fails for good stays out of service.
   Scheduler(std::vector<std::unique_ptr<Engine>> engines, SchedulerOptions options,
-            BatchObserver observer);
+            BatchObserver observer, EngineFactory rebuild = nullptr);
   ~Scheduler();
 
   // Runs one inference per engine so that every plan and kernel is built, then accepts jobs.
@@ -102,12 +109,16 @@ class Scheduler {
   };
 
   void shutdown();  // idempotent
+  // Accepting jobs, with at least one worker whose device works; else why not.
   bool ready() const;
+  std::string why_not_ready() const;
   int depth() const;
   // The last time every worker was seen alive (idle workers check in every 250 ms).
   Clock::time_point heartbeat() const;
-  const Engine& engine() const { return *engines_.front(); }
-  const std::vector<std::unique_ptr<Engine>>& engines() const { return engines_; }
+  // The first worker's engine (all serve the same model), and every worker's; a worker's engine
+  // may be replaced after a device failure, so callers hold what they are given.
+  std::shared_ptr<const Engine> engine() const;
+  std::vector<std::shared_ptr<const Engine>> engines() const;
 
  private:
   struct Job;
@@ -115,8 +126,13 @@ class Scheduler {
   std::vector<std::unique_ptr<Job>> take_batch(std::unique_lock<std::mutex>& lock, size_t worker);
   void run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch);
   void trim_when_idle(std::unique_lock<std::mutex>& lock);
+  // After a device error: keeps the worker if its engine still runs, else takes it out of
+  // service and rebuilds its engine until that works or the scheduler stops.
+  void recover(size_t worker, const std::string& what);
 
-  std::vector<std::unique_ptr<Engine>> engines_;
+  std::vector<std::shared_ptr<Engine>> engines_;  // replaced under mutex_
+  EngineFactory rebuild_;
+  std::vector<bool> healthy_;
   SchedulerOptions options_;
   BatchObserver observer_;
 

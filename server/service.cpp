@@ -110,8 +110,8 @@ Scheduler& Service::ready_scheduler() const {
     throw HttpError(503, "unavailable", "Service Unavailable", "the service is shutting down",
                     retry_after());
   if (!s || !s->ready())
-    throw HttpError(503, "unavailable", "Service Unavailable", "the model is not ready yet",
-                    retry_after());
+    throw HttpError(503, "unavailable", "Service Unavailable",
+                    s ? s->why_not_ready() : "the model is not ready yet", retry_after());
   return *s;
 }
 
@@ -189,6 +189,12 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   } catch (const DeadlineExceeded& e) {
     throw HttpError(504, "deadline-exceeded", "Deadline exceeded", e.what());
   } catch (const Error& e) {
+    // A device failure is the server's, and passing: the worker recovers or is rebuilt
+    // (server/scheduler.h), so the client is told to retry.
+    if (e.kind() == ErrorKind::kDevice)
+      throw HttpError(503, "device-error", "Service Unavailable",
+                      std::string("the device failed while running this request: ") + e.what(),
+                      retry_after());
     if (e.kind() != ErrorKind::kInvalidArgument) throw;
     throw HttpError(422, "invalid-input", "Invalid input", e.what());
   }
@@ -212,7 +218,8 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
     res.body = std::move(encoded.front().bytes);
     return;
   }
-  const EngineInfo& info = scheduler.engine().info();
+  const std::shared_ptr<const Engine> engine = scheduler.engine();
+  const EngineInfo& info = engine->info();
   const json body = {{"request_id", r.id},
                      {"model", {{"id", info.model_id}, {"version", info.model_version}}},
                      {"device", result.device},
@@ -237,9 +244,9 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
 void Service::model(const HttpRequest& r, HttpResponse& res) {
   authorize(r);
   const Scheduler& scheduler = ready_scheduler();
-  const Engine& engine = scheduler.engine();
-  const EngineInfo& info = engine.info();
-  const Architecture& a = engine.architecture();
+  const std::shared_ptr<const Engine> engine = scheduler.engine();
+  const EngineInfo& info = engine->info();
+  const Architecture& a = engine->architecture();
   json outputs = json::array();
   for (const io::OutputInfo& oi : io::output_table())
     outputs.push_back({{"name", oi.name}, {"unit", oi.unit}, {"png_scale", oi.png_scale}});
@@ -257,7 +264,7 @@ void Service::model(const HttpRequest& r, HttpResponse& res) {
         {"focal_normalization",
          a.focal_normalization ? json(*a.focal_normalization) : json(nullptr)},
         {"size_multiple", a.size_multiple}}},
-      {"working_resolution", working_resolution_json(engine.resolution())},
+      {"working_resolution", working_resolution_json(engine->resolution())},
       {"limits",
        {{"max_body_bytes", config_.max_body_bytes},
         {"max_pixels", config_.max_pixels},

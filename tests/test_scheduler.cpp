@@ -59,7 +59,7 @@ TEST(Scheduler, BatchesEqualSizesAndABadJobFailsAlone) {
     EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
   }
   // Alone, each answer equals what the engine gives for that image alone.
-  const Prediction alone = s->engine().predict(b, {120, 120, 40, 30});
+  const Prediction alone = s->engine()->predict(b, {120, 120, 40, 30});
   cv::Mat d;
   cv::absdiff(alone.inverse_depth, r2.prediction.inverse_depth, d);
   EXPECT_LT(cv::norm(d, cv::NORM_INF), 1e-4);
@@ -92,10 +92,10 @@ TEST(Scheduler, MixedValidSizesAreReportedAsTheyRan) {
     EXPECT_EQ(static_cast<int>(waits.size()), n);
   });
   const Intrinsics k{80, 80, 48, 32};
-  const Geometry big = s->engine().geometry_for(96, 64, k);
+  const Geometry big = s->engine()->geometry_for(96, 64, k);
   int other_height = 0;
   for (int h = 63; h > 32 && !other_height; --h) {
-    const Geometry g = s->engine().geometry_for(96, h, k);
+    const Geometry g = s->engine()->geometry_for(96, h, k);
     if (g.padded_height == big.padded_height && g.padded_width == big.padded_width &&
         g.valid_height != big.valid_height)
       other_height = h;
