@@ -75,6 +75,10 @@ target_compile_definitions(test_scheduler PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_S
                            CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
 gtest_discover_tests(test_scheduler DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+add_executable(test_faults test_faults.cpp)
+target_link_libraries(test_faults PRIVATE camdepth_engine GTest::gtest_main)
+gtest_discover_tests(test_faults DISCOVERY_TIMEOUT 60)
+
 add_executable(test_connections test_connections.cpp ${CMAKE_SOURCE_DIR}/server/connections.cpp)
 target_include_directories(test_connections PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(test_connections PRIVATE GTest::gtest_main Threads::Threads)
