@@ -54,6 +54,10 @@ class Install(unittest.TestCase):
         p = sh("systemd-analyze", "verify", path)
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         self.assertNotIn("camdepthd.service:", p.stderr, p.stderr)
+        # The exposure score stays where docs/RELIABILITY.md says (1.6; 3.2 before hardening).
+        p = sh("systemd-analyze", "security", "--offline=yes", path)
+        score = float(re.search(r"Overall exposure level for \S+: ([0-9.]+)", p.stdout).group(1))
+        self.assertLessEqual(score, 1.6, p.stdout)
 
     def test_shipped_config_is_valid_and_bad_ones_are_not(self):
         daemon = os.path.join(self.prefix, "bin/camdepthd")
