@@ -3,11 +3,16 @@
 problem bodies, the worker recovers or its engine is rebuilt, the daemon stays up, and
 /v1/health/ready tells the truth throughout. Run by ctest (tests/CMakeLists.txt)."""
 import json
+import os
+import re
+import signal
 import subprocess
+import sys
 import time
 import unittest
 
-from daemon import CACHE_DIR, CAMDEPTHD, MODEL, SAMPLE, Contract, Daemon, multipart
+from daemon import (CACHE_DIR, CAMDEPTHD, MODEL, SAMPLE, SOURCE_DIR, Contract, Daemon,
+                    multipart)
 
 CONTRACT = Contract()
 
@@ -84,6 +89,36 @@ class DeviceFaults(unittest.TestCase):
             self.assertIn("back in service", log)
         finally:
             self.assertEqual(d.terminate(), 0)
+
+
+
+class Kill(unittest.TestCase):
+    def test_kill_9_under_load_gives_connection_errors_never_wrong_answers(self):
+        d = Daemon()
+        tool = os.path.join(SOURCE_DIR, "tools", "reliability", "load.py")
+        load = subprocess.Popen([sys.executable, tool, "--port", str(d.port), "--connections",
+                                 "8", "--seconds", "12", "--daemon-may-die"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(5)
+        os.kill(d.proc.pid, signal.SIGKILL)
+        out, err = load.communicate(timeout=120)
+        d.kill()
+        self.assertEqual(load.returncode, 0, out + err)  # no answer was another request's
+        report = json.loads(out)
+        self.assertGreater(report["statuses"].get("200", 0), 0, report)
+        self.assertGreater(report["statuses"].get("connection-error", 0), 0, report)
+        self.assertEqual(report["failure_count"], 0, report)
+
+    def test_the_unit_restarts_a_killed_daemon_but_not_a_bad_config(self):
+        # systemd's Restart=on-failure restarts after a signal or a non-zero exit; exit 2 (bad
+        # configuration) is kept from restarting, exit 0 (a clean stop) does not restart.
+        with open(os.path.join(SOURCE_DIR, "deploy", "camdepthd.service.in")) as f:
+            unit = f.read()
+        self.assertRegex(unit, r"(?m)^Restart=on-failure$")
+        self.assertRegex(unit, r"(?m)^RestartPreventExitStatus=2$")
+        self.assertRegex(unit, r"(?m)^RestartSec=\d+$")
+        d = Daemon()
+        self.assertEqual(d.terminate(), 0)  # SIGTERM: exit 0, so no restart
 
 
 if __name__ == "__main__":

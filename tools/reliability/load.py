@@ -114,6 +114,7 @@ class Load:
         self.lock = threading.Lock()
         self.sent = 0
         self.latencies, self.statuses, self.failures = [], {}, []
+        self.connection_errors = []
         self.end = time.time() + args.seconds
 
     def take(self):
@@ -153,10 +154,13 @@ class Load:
                     conn.close()
                     conn = None
             except (OSError, http.client.HTTPException) as e:
-                self.record("connection-error", 0, "%s: %s" % (request_id, e))
+                # A failure of the run unless the daemon is meant to die (--daemon-may-die).
+                self.record("connection-error", 0)
+                self.connection_errors.append("%s: %s" % (request_id, e))
                 if conn:
                     conn.close()
                 conn = None
+                time.sleep(0.05)  # a dead daemon refuses at once: no busy loop
                 continue
             seconds = time.time() - start
             failure = None
@@ -201,6 +205,9 @@ def main():
     ap.add_argument("--pid", type=int, help="camdepthd's process id: sample its resources")
     ap.add_argument("--sample-every", type=float, default=10)
     ap.add_argument("--warm-up", type=float, default=60, help="seconds before RSS drift counts")
+    ap.add_argument("--daemon-may-die", action="store_true",
+                    help="the daemon is killed during the run: connection errors are expected "
+                         "(wrong answers still fail the run) and /metrics is not read after")
     args = ap.parse_args()
 
     images = []
@@ -242,7 +249,7 @@ def main():
         sampler.join()
         samples.append(process_state(args.pid))
 
-    counted = predict_count(args.port) - before
+    counted = None if args.daemon_may_die else predict_count(args.port) - before
     answered = sum(load.statuses.values())
     report = {
         "connections": args.connections, "sent": load.sent, "seconds": round(elapsed, 1),
@@ -250,14 +257,18 @@ def main():
         "p50_s": percentile(load.latencies, 50), "p99_s": percentile(load.latencies, 99),
         "metrics_counted": counted, "expected_counted": answered + len(images)
         - load.statuses.get("connection-error", 0),
-        "failures": load.failures[:20], "failure_count": len(load.failures)}
+        "failures": load.failures[:20], "failure_count": len(load.failures),
+        "connection_errors": load.connection_errors[:5]}
     for key in ("p50_s", "p99_s"):
         if report[key] is not None:
             report[key] = round(report[key], 3)
     if samples:
         report["soak"] = soak_report(samples, args.warm_up)
     print(json.dumps(report))
-    good = not load.failures and counted == report["expected_counted"] and answered == load.sent
+    errors = load.statuses.get("connection-error", 0)
+    good = not load.failures and answered == load.sent
+    if not args.daemon_may_die:
+        good = good and not errors and counted == report["expected_counted"]
     return 0 if good else 1
 
 
