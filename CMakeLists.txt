@@ -124,6 +124,7 @@ target_link_libraries(camdepth_proto PUBLIC nlohmann_json::nlohmann_json)
 
 # cpp-httplib is Debian's compiled library; its flags come from pkg-config.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(OpenSSL REQUIRED)  # camdepthd's TLS (httplib is built with it)
 add_library(camdepth_httplib INTERFACE)
 target_link_libraries(camdepth_httplib INTERFACE PkgConfig::HTTPLIB)
 if(CAMDEPTH_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

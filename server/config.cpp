@@ -53,6 +53,8 @@ void set_key(Config& c, const std::string& key, const std::string& v) {
   if (key == "devices" || key == "device") return void(c.devices = split_list(v));
   if (key == "cache_dir") return void(c.cache_dir = v);
   if (key == "token_file") return void(c.token_file = v);
+  if (key == "tls_certificate") return void(c.tls_certificate = v);
+  if (key == "tls_key") return void(c.tls_key = v);
   if (key == "longest_side") return void(c.longest_side = int(integer(key, v, 0, 16384)));
   if (key == "max_body_bytes") return void(c.max_body_bytes = integer(key, v, 1024, 1ll << 34));
   if (key == "max_pixels") return void(c.max_pixels = integer(key, v, 1, 1ll << 31));
@@ -121,6 +123,8 @@ void check_config(const Config& c) {
   if (!c.model.empty() && !std::filesystem::is_regular_file(c.model))
     throw std::runtime_error("model " + c.model + ": no such file");
   if (!c.token_file.empty()) read_token(c.token_file);
+  if (c.tls_certificate.empty() != c.tls_key.empty())
+    throw std::runtime_error("tls_certificate and tls_key go together: give both or neither");
   if (c.max_batch > c.queue_depth)
     throw std::runtime_error("max_batch (" + std::to_string(c.max_batch) +
                              ") is larger than queue_depth (" + std::to_string(c.queue_depth) +

@@ -13,6 +13,7 @@ struct Config {
   std::vector<std::string> devices = {""};  // one worker per entry; "" = the best device
   std::string cache_dir;                    // kernel binaries; empty: the engine's default
   std::string token_file;                   // empty: no authentication
+  std::string tls_certificate, tls_key;     // PEM files; both set: HTTPS
   int longest_side = 0;                     // working resolution; 0: the model's default
 
   long long max_body_bytes = 64ll << 20;

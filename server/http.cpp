@@ -112,9 +112,14 @@ HttpResponse problem_response(int status, const std::string& slug, const std::st
 
 struct HttpServer::Impl {
   Impl(const HttpOptions& o, const ConnectionLimits& limits, const SocketTimeouts& timeouts)
-      : options(o), table(limits), server(table, timeouts) {}
+      : options(o),
+        table(limits),
+        tls(o.tls_certificate.empty() ? nullptr
+                                      : std::make_unique<TlsContext>(o.tls_certificate, o.tls_key)),
+        server(table, timeouts, tls.get()) {}
   const HttpOptions options;
   ConnectionTable table;
+  const std::unique_ptr<TlsContext> tls;
   GuardedServer server;
   std::vector<Route> routes;
   RequestObserver observer;

@@ -73,6 +73,7 @@ struct HttpOptions {
   int idle_timeout_s = 5;      // a keep-alive connection waiting for its next request
   int write_timeout_s = 30;
   int retry_after_s = 1;
+  std::string tls_certificate, tls_key;  // both set: HTTPS (PEM files)
 };
 
 // Called after every response, for metrics: endpoint name ("" for no route), status, seconds.

@@ -3,6 +3,8 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
+#include <openssl/err.h>
+#include <openssl/ssl.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -87,12 +89,13 @@ void drain_before_close(int sock, std::chrono::milliseconds quiet,
 // bytes and a read buffer (httplib reads header lines a byte at a time).
 class GuardedStream final : public httplib::Stream {
  public:
-  GuardedStream(int sock, const SocketTimeouts& t, int stop_fd)
-      : sock_(sock), timeouts_(t), stop_fd_(stop_fd) {}
+  // ssl: the connection's TLS session over a non-blocking socket, or null for plain HTTP.
+  GuardedStream(int sock, const SocketTimeouts& t, int stop_fd, SSL* ssl)
+      : sock_(sock), timeouts_(t), stop_fd_(stop_fd), ssl_(ssl) {}
 
   // Waits for the first byte of the next request: idle_s, or until the server stops.
   bool wait_for_request() {
-    if (begin_ < end_) return true;  // pipelined
+    if (buffered()) return true;  // pipelined
     return wait_or_stop(sock_, stop_fd_, std::chrono::seconds(timeouts_.idle_s)) == Woken::kSocket;
   }
 
@@ -112,7 +115,7 @@ class GuardedStream final : public httplib::Stream {
   bool in_header() const { return in_header_; }
   bool close_after_response = false;
 
-  bool is_readable() const override { return begin_ < end_ || wait_readable(); }
+  bool is_readable() const override { return buffered() || wait_readable(); }
   bool is_writable() const override {
     return wait_for(sock_, POLLOUT, std::chrono::seconds(timeouts_.write_s));
   }
@@ -130,6 +133,7 @@ class GuardedStream final : public httplib::Stream {
   }
 
   ssize_t write(const char* ptr, size_t size) override {
+    if (ssl_) return write_tls(ptr, size);
     if (!is_writable()) return -1;
     for (;;) {
       const ssize_t n = ::send(sock_, ptr, size, MSG_NOSIGNAL);
@@ -151,6 +155,7 @@ class GuardedStream final : public httplib::Stream {
  private:
   // Within the request's deadline; a stopping server cuts requests whose header is not in.
   bool wait_readable() const {
+    if (ssl_ && SSL_pending(ssl_) > 0) return true;
     const auto left = until(deadline_);
     Woken woken = Woken::kTimeout;
     if (left.count() > 0)
@@ -160,9 +165,41 @@ class GuardedStream final : public httplib::Stream {
     return woken == Woken::kSocket;
   }
 
+  bool buffered() const { return begin_ < end_ || (ssl_ && SSL_pending(ssl_) > 0); }
+
+  // TLS records arrive whole or not at all: SSL_read may want more bytes than are there.
+  ssize_t recv_tls() {
+    for (;;) {
+      const int n = SSL_read(ssl_, buffer_.data(), static_cast<int>(buffer_.size()));
+      if (n > 0) {
+        end_ = static_cast<size_t>(n);
+        return n;
+      }
+      const int error = SSL_get_error(ssl_, n);
+      if (error == SSL_ERROR_ZERO_RETURN) return 0;
+      if (error == SSL_ERROR_WANT_READ && wait_readable()) continue;
+      if (error == SSL_ERROR_WANT_WRITE && is_writable()) continue;
+      return -1;
+    }
+  }
+
+  ssize_t write_tls(const char* ptr, size_t size) {
+    for (;;) {
+      const int n = SSL_write(ssl_, ptr, static_cast<int>(std::min<size_t>(size, 1 << 30)));
+      if (n > 0) return n;
+      const int error = SSL_get_error(ssl_, n);
+      if (error == SSL_ERROR_WANT_WRITE && is_writable()) continue;
+      if (error == SSL_ERROR_WANT_READ &&
+          wait_for(sock_, POLLIN, std::chrono::seconds(timeouts_.write_s)))
+        continue;
+      return -1;
+    }
+  }
+
   ssize_t recv_some() {
     begin_ = 0;
     end_ = 0;
+    if (ssl_) return recv_tls();
     for (;;) {
       const ssize_t n = ::recv(sock_, buffer_.data(), buffer_.size(), 0);
       if (n < 0 && errno == EINTR) continue;
@@ -188,6 +225,7 @@ class GuardedStream final : public httplib::Stream {
   const int sock_;
   const SocketTimeouts timeouts_;
   const int stop_fd_;
+  SSL* const ssl_;
   std::array<char, 4096> buffer_{};
   size_t begin_ = 0, end_ = 0;
   Clock::time_point deadline_ = Clock::now();
@@ -245,8 +283,30 @@ void ThreadPerConnection::shutdown() {
   for (Worker& w : all) w.thread.join();
 }
 
-GuardedServer::GuardedServer(ConnectionTable& table, SocketTimeouts timeouts)
-    : table_(table), timeouts_(timeouts) {
+TlsContext::TlsContext(const std::string& certificate_chain, const std::string& private_key) {
+  auto reason = [] {
+    std::array<char, 256> text{};
+    ERR_error_string_n(ERR_get_error(), text.data(), text.size());
+    return std::string(text.data());
+  };
+  ctx_ = SSL_CTX_new(TLS_server_method());
+  if (!ctx_) throw std::runtime_error("cannot make a TLS context: " + reason());
+  SSL_CTX_set_min_proto_version(ctx_, TLS1_2_VERSION);
+  SSL_CTX_set_mode(ctx_, SSL_MODE_ENABLE_PARTIAL_WRITE | SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
+  if (SSL_CTX_use_certificate_chain_file(ctx_, certificate_chain.c_str()) != 1)
+    throw std::runtime_error("tls_certificate " + certificate_chain + ": " + reason());
+  if (SSL_CTX_use_PrivateKey_file(ctx_, private_key.c_str(), SSL_FILETYPE_PEM) != 1)
+    throw std::runtime_error("tls_key " + private_key + " (for tls_certificate " +
+                             certificate_chain + "): " + reason());
+  if (SSL_CTX_check_private_key(ctx_) != 1)
+    throw std::runtime_error("tls_key " + private_key + " does not match tls_certificate " +
+                             certificate_chain + ": " + reason());
+}
+
+TlsContext::~TlsContext() { SSL_CTX_free(ctx_); }
+
+GuardedServer::GuardedServer(ConnectionTable& table, SocketTimeouts timeouts, const TlsContext* tls)
+    : table_(table), timeouts_(timeouts), tls_(tls) {
   if (::pipe2(stop_pipe_, O_CLOEXEC) != 0)
     throw std::runtime_error(std::string("cannot make a pipe: ") + std::strerror(errno));
   // httplib writes these into its Keep-Alive response header.
@@ -288,10 +348,19 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
   ConnectionTable::Ticket ticket;
   if (!t_no_thread) ticket = table_.admit(client, reason);
   if (!ticket) {
-    refuse(sock, reason);
+    if (tls_)
+      ::close(sock);
+    else
+      refuse(sock, reason);
     return false;
   }
-  GuardedStream stream(sock, timeouts_, stop_pipe_[0]);
+  SSL* ssl = tls_ ? accept_tls(sock) : nullptr;
+  if (tls_ && !ssl) {
+    ticket = {};
+    ::close(sock);
+    return false;
+  }
+  GuardedStream stream(sock, timeouts_, stop_pipe_[0], ssl);
   t_stream = &stream;
   bool ok = false;
   for (int left = timeouts_.keep_alive_requests; left > 0; --left) {
@@ -309,10 +378,37 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
     drain_before_close(sock, std::chrono::seconds(2), std::chrono::seconds(timeouts_.request_s));
   else
     ::shutdown(sock, SHUT_RDWR);
+  if (ssl) {
+    SSL_shutdown(ssl);  // one close_notify, not waiting for the client's
+    SSL_free(ssl);
+  }
   // The place is free before the client can see the close, so that it may connect again.
   ticket = {};
   ::close(sock);
   return ok;
+}
+
+SSL* GuardedServer::accept_tls(socket_t sock) const {
+  ::fcntl(sock, F_SETFL, ::fcntl(sock, F_GETFL) | O_NONBLOCK);
+  SSL* ssl = SSL_new(tls_->get());
+  if (!ssl || SSL_set_fd(ssl, sock) != 1) {
+    SSL_free(ssl);
+    return nullptr;
+  }
+  const Clock::time_point deadline = Clock::now() + std::chrono::seconds(timeouts_.request_s);
+  for (;;) {
+    const int done = SSL_accept(ssl);
+    if (done == 1) return ssl;
+    const int error = SSL_get_error(ssl, done);
+    const short events = error == SSL_ERROR_WANT_READ    ? POLLIN
+                         : error == SSL_ERROR_WANT_WRITE ? POLLOUT
+                                                         : 0;
+    const auto left = until(deadline);
+    if (!events || left.count() <= 0 || !wait_for(sock, events, left)) {
+      SSL_free(ssl);
+      return nullptr;
+    }
+  }
 }
 
 // 503 with Retry-After, before reading the request (the client may send it meanwhile: it is

@@ -10,7 +10,9 @@
 //   - a keep-alive connection waits idle_timeout_s for its next request;
 //   - a connection over a limit gets 503 with Retry-After and is closed;
 //   - when the server stops, connections that have not sent a complete header are closed and
-//     those that have are answered.
+//     those that have are answered;
+//   - with TLS, the handshake is bounded by the same deadline (a connection over a limit is
+//     closed without an answer: there is no session to send one in).
 #include <httplib.h>
 
 #include <atomic>
@@ -34,6 +36,20 @@ struct SocketTimeouts {
   int retry_after_s = 1;
 };
 
+// The daemon's certificate chain and private key, loaded once. Throws std::runtime_error
+// naming the file and OpenSSL's reason when they cannot be used together.
+class TlsContext {
+ public:
+  TlsContext(const std::string& certificate_chain, const std::string& private_key);
+  ~TlsContext();
+  TlsContext(const TlsContext&) = delete;
+  TlsContext& operator=(const TlsContext&) = delete;
+  SSL_CTX* get() const { return ctx_; }
+
+ private:
+  SSL_CTX* ctx_ = nullptr;
+};
+
 // One thread per connection; shutdown() waits for all of them.
 class ThreadPerConnection : public httplib::TaskQueue {
  public:
@@ -53,7 +69,8 @@ class ThreadPerConnection : public httplib::TaskQueue {
 
 class GuardedServer : public httplib::Server {
  public:
-  GuardedServer(ConnectionTable& table, SocketTimeouts timeouts);
+  // tls: serve HTTPS with it (kept by the caller), or null for plain HTTP.
+  GuardedServer(ConnectionTable& table, SocketTimeouts timeouts, const TlsContext* tls);
   ~GuardedServer() override;
 
   // Wakes every connection waiting for a request or a header, to close; call before stop().
@@ -74,9 +91,12 @@ class GuardedServer : public httplib::Server {
  private:
   bool process_and_close_socket(socket_t sock) override;
   void refuse(socket_t sock, const std::string& reason);
+  // The TLS handshake within request_timeout_s; null when it fails.
+  SSL* accept_tls(socket_t sock) const;
 
   ConnectionTable& table_;
   const SocketTimeouts timeouts_;
+  const TlsContext* const tls_;
   int stop_pipe_[2] = {-1, -1};
   std::atomic<std::chrono::steady_clock::rep> last_refusal_log_{0};
 };

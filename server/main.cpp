@@ -22,6 +22,7 @@
 #include "server/config.h"
 #include "server/heap.h"
 #include "server/http.h"
+#include "server/http_socket.h"
 #include "server/scheduler.h"
 #include "server/service.h"
 #include "server/systemd.h"
@@ -155,12 +156,15 @@ int serve(const Config& config) {
   http.request_timeout_s = config.request_timeout_s;
   http.idle_timeout_s = config.idle_timeout_s;
   http.retry_after_s = config.retry_after_s;
+  http.tls_certificate = config.tls_certificate;
+  http.tls_key = config.tls_key;
   HttpServer server(service.routes(), http, [&service](const std::string& e, int s, double t) {
     service.metrics().request(e, s, t);
   });
   service.set_connection_counts([&server] { return server.connections(); });
   const int port = server.bind(config.listen_host, config.listen_port);
-  std::fprintf(stderr, "camdepthd: listening on http://%s:%d\n", config.listen_host.c_str(), port);
+  std::fprintf(stderr, "camdepthd: listening on %s://%s:%d\n",
+               config.tls_certificate.empty() ? "http" : "https", config.listen_host.c_str(), port);
   std::thread http_thread([&server] { server.serve(); });
 
   std::atomic<Scheduler*> published{nullptr};
@@ -225,6 +229,9 @@ int main(int argc, char** argv) {
   try {
     cl = parse_command_line(argc, argv);
     check_config(cl.config);
+    // The certificate and key are loaded here too, so that a bad pair is a configuration error.
+    if (!cl.config.tls_certificate.empty())
+      TlsContext(cl.config.tls_certificate, cl.config.tls_key);
   } catch (const std::exception& e) {
     std::cerr << "camdepthd: " << e.what() << "\n";
     if (dynamic_cast<const UsageError*>(&e)) std::cerr << kUsage;

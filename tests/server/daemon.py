@@ -27,9 +27,11 @@ CACHE_DIR = os.environ.get("KERNEL_CACHE", os.path.join(WORK_DIR, "kernel-cache"
 
 class Daemon:
     """camdepthd on a free port of 127.0.0.1, with the shipped model (model=None: the
-    binary's own default)."""
+    binary's own default). tls: an ssl.SSLContext to speak HTTPS with (the daemon's flags
+    name its certificate and key)."""
 
-    def __init__(self, *flags, env=None, binary=None, model=MODEL):
+    def __init__(self, *flags, env=None, binary=None, model=MODEL, tls=None):
+        self.tls = tls
         os.makedirs(WORK_DIR, exist_ok=True)
         self.log_path = tempfile.mktemp(prefix="camdepthd-", suffix=".log", dir=WORK_DIR)
         self.log = open(self.log_path, "wb")
@@ -38,7 +40,7 @@ class Daemon:
             cmd += ["--model", model]
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=self.log,
                                      env=dict(os.environ, **(env or {})))
-        self.port = self._wait_for(r"listening on http://127\.0\.0\.1:(\d+)", 60)
+        self.port = self._wait_for(r"listening on https?://127\.0\.0\.1:(\d+)", 60)
         deadline = time.time() + 300
         while self.request("GET", "/v1/health/ready")[0] != 200:
             if time.time() > deadline or self.proc.poll() is not None:
@@ -62,7 +64,9 @@ class Daemon:
 
     def request(self, method, path, body=None, headers=None, timeout=120):
         """(status, headers with lower-case names, body bytes)."""
-        c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=timeout)
+        c = (http.client.HTTPSConnection("127.0.0.1", self.port, timeout=timeout,
+                                         context=self.tls) if self.tls else
+             http.client.HTTPConnection("127.0.0.1", self.port, timeout=timeout))
         try:
             c.request(method, path, body=body, headers=headers or {})
             r = c.getresponse()

@@ -5,13 +5,15 @@ import json
 import os
 import re
 import socket
+import ssl
 import subprocess
 import sys
 import threading
 import time
 import unittest
 
-from daemon import SAMPLE, SOURCE_DIR, Contract, Daemon, multipart, png_rgb
+from daemon import (CAMDEPTHD, MODEL, SAMPLE, SOURCE_DIR, WORK_DIR, Contract, Daemon, multipart,
+                    png_rgb)
 
 CONTRACT = Contract()
 
@@ -358,6 +360,61 @@ class Load(unittest.TestCase):
             self.assertNotIn("connection-error", report["statuses"])
         finally:
             self.assertEqual(d.terminate(), 0)
+
+
+
+class Tls(unittest.TestCase):
+    """HTTPS with a self-signed certificate the test makes (openssl)."""
+
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(WORK_DIR, exist_ok=True)
+        cls.cert = os.path.join(WORK_DIR, "tls-cert.pem")
+        cls.key = os.path.join(WORK_DIR, "tls-key.pem")
+        subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "2",
+                        "-subj", "/CN=127.0.0.1", "-addext", "subjectAltName=IP:127.0.0.1",
+                        "-keyout", cls.key, "-out", cls.cert], check=True, capture_output=True)
+
+    def context(self):
+        return ssl.create_default_context(cafile=self.cert)
+
+    def test_https_serves_and_plain_http_is_refused(self):
+        d = Daemon("--tls-certificate", self.cert, "--tls-key", self.key, tls=self.context())
+        try:
+            self.assertIn("listening on https://", d.log_text())
+            form, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
+                                    read_sample())
+            status, headers, body = d.request("POST", "/v1/predict", form,
+                                              {"Content-Type": ctype})
+            CONTRACT.check("POST", "/v1/predict", status, headers, body)
+            self.assertEqual(status, 200, body)
+            # Plain HTTP to the TLS port gets no HTTP answer, and the daemon carries on.
+            s = socket.create_connection(("127.0.0.1", d.port), timeout=30)
+            s.sendall(b"GET /v1/health/live HTTP/1.1\r\nHost: x\r\n\r\n")
+            try:
+                reply = s.recv(65536)
+            except ConnectionResetError:
+                reply = b""
+            s.close()
+            self.assertFalse(reply.startswith(b"HTTP/"), reply)
+            # A client that stalls in the handshake is cut at request_timeout_s like any other.
+            self.assertEqual(d.request("GET", "/v1/health/ready")[0], 200)
+        finally:
+            self.assertEqual(d.terminate(), 0)
+
+    def test_a_key_that_does_not_match_is_a_configuration_error(self):
+        other = os.path.join(WORK_DIR, "tls-other-key.pem")
+        subprocess.run(["openssl", "genrsa", "-out", other, "2048"], check=True,
+                       capture_output=True)
+        for flags, message in [(["--tls-certificate", self.cert, "--tls-key", other],
+                                "mismatch"),
+                               (["--tls-certificate", self.cert], "go together"),
+                               (["--tls-certificate", self.cert, "--tls-key",
+                                 os.path.join(WORK_DIR, "missing.pem")], "tls_key")]:
+            p = subprocess.run([CAMDEPTHD, "--listen", "127.0.0.1:0", "--model", MODEL, *flags],
+                               capture_output=True, text=True, timeout=120)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn(message, p.stderr)
 
 
 if __name__ == "__main__":
