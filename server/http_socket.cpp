@@ -291,16 +291,22 @@ TlsContext::TlsContext(const std::string& certificate_chain, const std::string& 
   };
   ctx_ = SSL_CTX_new(TLS_server_method());
   if (!ctx_) throw std::runtime_error("cannot make a TLS context: " + reason());
+  // A throwing constructor runs no destructor: the context is freed here on every failure.
+  auto fail_with = [&](const std::string& message) {
+    SSL_CTX_free(ctx_);
+    ctx_ = nullptr;
+    throw std::runtime_error(message);
+  };
   SSL_CTX_set_min_proto_version(ctx_, TLS1_2_VERSION);
   SSL_CTX_set_mode(ctx_, SSL_MODE_ENABLE_PARTIAL_WRITE | SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
   if (SSL_CTX_use_certificate_chain_file(ctx_, certificate_chain.c_str()) != 1)
-    throw std::runtime_error("tls_certificate " + certificate_chain + ": " + reason());
+    fail_with("tls_certificate " + certificate_chain + ": " + reason());
   if (SSL_CTX_use_PrivateKey_file(ctx_, private_key.c_str(), SSL_FILETYPE_PEM) != 1)
-    throw std::runtime_error("tls_key " + private_key + " (for tls_certificate " +
-                             certificate_chain + "): " + reason());
+    fail_with("tls_key " + private_key + " (for tls_certificate " + certificate_chain +
+              "): " + reason());
   if (SSL_CTX_check_private_key(ctx_) != 1)
-    throw std::runtime_error("tls_key " + private_key + " does not match tls_certificate " +
-                             certificate_chain + ": " + reason());
+    fail_with("tls_key " + private_key + " does not match tls_certificate " + certificate_chain +
+              ": " + reason());
 }
 
 TlsContext::~TlsContext() { SSL_CTX_free(ctx_); }

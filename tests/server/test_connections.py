@@ -4,6 +4,7 @@ proto/openapi.yaml. Run by ctest (tests/CMakeLists.txt)."""
 import json
 import os
 import re
+import select
 import socket
 import ssl
 import subprocess
@@ -28,20 +29,39 @@ class Trickler:
     slow-loris. From `source` (another loopback address is another client)."""
 
     def __init__(self, port, n, source="127.0.0.1"):
-        self.socks = []
-        for _ in range(n):
-            s = socket.socket()
-            s.bind((source, 0))
-            s.connect(("127.0.0.1", port))
-            s.sendall(b"GET /v1/health/live HTTP/1.1\r\nHost: x\r\n")
-            self.socks.append(s)
+        self.port, self.source = port, source
+        self.lock = threading.Lock()
+        self.socks = [self.connect() for _ in range(n)]
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._trickle)
         self.thread.start()
 
+    def connect(self):
+        s = socket.socket()
+        s.bind((self.source, 0))
+        s.connect(("127.0.0.1", self.port))
+        s.sendall(b"GET /v1/health/live HTTP/1.1\r\nHost: x\r\n")
+        return s
+
+    def hold(self):
+        """Until every connection holds a place: the daemon admits a connection on its own
+        thread, so another client's connection may have taken a place first and this one got
+        503; such connections are made again."""
+        while True:
+            readable, _, _ = select.select(self.socks, [], [], 0.5)
+            if not readable:
+                return
+            with self.lock:
+                for s in readable:
+                    self.socks.remove(s)
+                    s.close()
+                    self.socks.append(self.connect())
+
     def _trickle(self):
         while not self.stop.wait(1.0):
-            for s in self.socks:
+            with self.lock:
+                socks = list(self.socks)
+            for s in socks:
                 try:
                     s.sendall(b"X-Slow: 1\r\n")
                 except OSError:
@@ -215,14 +235,15 @@ class ConnectionLimits(unittest.TestCase):
             trickler.close()
             self.assertEqual(d.terminate(), 0)
 
-    def refused_then_served(self, port, source):
-        """Polls until a request from `source` is refused (the held connections' threads may
-        not all be counted yet), then returns its answer."""
-        for _ in range(100):
+    def refused(self, port, source, held):
+        """A request from `source` while the Tricklers `held` hold their places; its answer."""
+        for _ in range(20):
+            for t in held:
+                t.hold()
             status, headers, body = request_from(port, source)
             if status == 503:
                 return status, headers, body
-            time.sleep(0.1)
+            # Served: its thread was admitted before a held connection's; hold again.
         self.fail("no request from %s was refused" % source)
 
     def test_connections_over_the_limits_get_503_with_retry_after(self):
@@ -232,7 +253,7 @@ class ConnectionLimits(unittest.TestCase):
         try:
             # One client (127.0.0.2) at its own limit: it is refused, another is served.
             held.append(Trickler(d.port, 4, source="127.0.0.2"))
-            status, headers, body = self.refused_then_served(d.port, "127.0.0.2")
+            status, headers, body = self.refused(d.port, "127.0.0.2", held)
             CONTRACT.check("POST", "/v1/predict", status, headers, body)  # any path may refuse
             self.assertGreaterEqual(int(headers["retry-after"]), 1)
             problem = json.loads(body)
@@ -243,7 +264,7 @@ class ConnectionLimits(unittest.TestCase):
             # Every client at the total limit: all are refused until connections close.
             held.append(Trickler(d.port, 4, source="127.0.0.3"))
             held.append(Trickler(d.port, 4, source="127.0.0.4"))
-            status, headers, body = self.refused_then_served(d.port, "127.0.0.1")
+            status, headers, body = self.refused(d.port, "127.0.0.1", held)
             self.assertIn("max_connections 12", json.loads(body)["detail"])
             held.pop().close()
             for _ in range(100):
