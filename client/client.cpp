@@ -72,6 +72,7 @@ struct Client::Impl {
     c.set_read_timeout(seconds(options.timeout_s));
     c.set_write_timeout(seconds(options.timeout_s));
     if (!options.token.empty()) c.set_bearer_token_auth(options.token.c_str());
+    if (!options.ca_file.empty()) c.set_ca_cert_path(options.ca_file.c_str());
     return c;
   }
 
@@ -98,13 +99,17 @@ struct Client::Impl {
   }
 };
 
-// "http://HOST[:PORT][/]" or "HOST[:PORT]" to "http://HOST:PORT"; empty when malformed.
+// "http[s]://HOST[:PORT][/]" or "HOST[:PORT]" to "http[s]://HOST:PORT"; empty when malformed.
 std::string normalized_url(std::string url) {
-  const std::string scheme = "http://";
+  std::string scheme = "http://", port = "80";
+  if (url.rfind("https://", 0) == 0) {
+    scheme = "https://";
+    port = "443";
+  }
   if (url.rfind(scheme, 0) == 0) url = url.substr(scheme.size());
   if (!url.empty() && url.back() == '/') url.pop_back();
   if (url.empty() || url.find_first_of("/?#@ ") != std::string::npos) return "";
-  std::string host = url, port = "80";
+  std::string host = url;
   const size_t colon = url.rfind(':');
   const bool bracketed = url.front() == '[';
   if (colon != std::string::npos && (!bracketed || url[colon - 1] == ']')) {
@@ -124,7 +129,7 @@ Status Client::Create(const ClientOptions& options, std::unique_ptr<Client>* cli
     Status s;
     s.http_status = 400;
     s.title = "invalid server URL";
-    s.detail = "expected http://HOST[:PORT], got '" + options.url + "'";
+    s.detail = "expected http[s]://HOST[:PORT], got '" + options.url + "'";
     return s;
   }
   std::unique_ptr<Client> c(new Client());

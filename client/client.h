@@ -29,8 +29,9 @@ struct Status {
 };
 
 struct ClientOptions {
-  std::string url = "http://127.0.0.1:8080";
-  std::string token;  // bearer token; empty: none
+  std::string url = "http://127.0.0.1:8080";  // or https://HOST[:PORT]
+  std::string token;                          // bearer token; empty: none
+  std::string ca_file;  // HTTPS: the CA certificates to trust (PEM); empty: the system's
   double connect_timeout_s = 5;
   double timeout_s = 120;   // reading and writing one request
   int retries = 4;          // extra attempts after 503 or a failed connection

@@ -25,11 +25,13 @@ namespace {
 const char* kUsage = R"(usage:
   camdepth-client predict IMAGE... (--f F | --fx FX --fy FY) --cx CX --cy CY | --camera-info FILE
                   --out DIR [--outputs NAME,...] [--format exr|png] [--concurrency N]
-                  [--deadline-ms MS] [--server URL] [--token-file FILE] [--timeout S]
-  camdepth-client health [--server URL]
-  camdepth-client model [--server URL] [--token-file FILE]
+                  [--deadline-ms MS] [--server URL] [--token-file FILE] [--ca-file PEM]
+                  [--timeout S]
+  camdepth-client health [--server URL] [--ca-file PEM]
+  camdepth-client model [--server URL] [--token-file FILE] [--ca-file PEM]
 Outputs of IMAGE go to DIR/<IMAGE's name without extension>/<output>.<exr|png|ply>.
---server defaults to $CAMDEPTH_SERVER, else http://127.0.0.1:8080.
+--server defaults to $CAMDEPTH_SERVER, else http://127.0.0.1:8080; https://HOST[:PORT] speaks
+TLS, trusting the CA certificates of --ca-file or else the system's.
 Exit codes: 0 ok, 1 server error for some image, 2 usage or bad local input,
 3 no connection to the server, 4 cannot write an output.
 )";
@@ -50,6 +52,7 @@ std::unique_ptr<Client> connect(const Args& a) {
   const char* env = std::getenv("CAMDEPTH_SERVER");
   o.url = a.get("server", env && *env ? env : o.url);
   if (a.has("token-file")) o.token = read_token_file(a.get("token-file"));
+  if (a.has("ca-file")) o.ca_file = a.get("ca-file");
   if (a.has("timeout")) o.timeout_s = a.number("timeout");
   std::unique_ptr<Client> c;
   const Status s = Client::Create(o, &c);
@@ -117,7 +120,7 @@ class Progress {
 
 int predict(const Args& a) {
   a.only({"f", "fx", "fy", "cx", "cy", "camera-info", "out", "outputs", "format", "concurrency",
-          "deadline-ms", "server", "token-file", "timeout"});
+          "deadline-ms", "server", "token-file", "ca-file", "timeout"});
   if (a.positional.empty()) throw UsageError("predict needs at least one IMAGE");
   const CameraIntrinsics k = intrinsics(a);
   const std::filesystem::path out = a.need("out");
@@ -177,7 +180,7 @@ int predict(const Args& a) {
 }
 
 int health(const Args& a) {
-  a.only({"server", "timeout"});
+  a.only({"server", "ca-file", "timeout"});
   Health h;
   const Status s = connect(a)->health(&h);
   if (!s.ok()) {
@@ -190,7 +193,7 @@ int health(const Args& a) {
 }
 
 int model(const Args& a) {
-  a.only({"server", "token-file", "timeout"});
+  a.only({"server", "token-file", "ca-file", "timeout"});
   std::string text;
   const Status s = connect(a)->model(&text);
   if (!s.ok()) {

@@ -292,6 +292,10 @@ TEST(Client, NoServerIsATransportFailureAndABadUrlIsRefused) {
     o.url = bad;
     EXPECT_FALSE(Client::Create(o, &c).ok()) << bad;
   }
+  for (const char* good : {"https://127.0.0.1", "https://[::1]:8443/", "127.0.0.1:8080"}) {
+    o.url = good;
+    EXPECT_TRUE(Client::Create(o, &c).ok()) << good;
+  }
   o.url = "http://127.0.0.1:1";  // nothing listens on port 1
   o.retries = 1;
   o.backoff_s = 0.01;

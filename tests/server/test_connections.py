@@ -418,8 +418,18 @@ class Tls(unittest.TestCase):
                 reply = b""
             s.close()
             self.assertFalse(reply.startswith(b"HTTP/"), reply)
-            # A client that stalls in the handshake is cut at request_timeout_s like any other.
             self.assertEqual(d.request("GET", "/v1/health/ready")[0], 200)
+            # camdepth-client over HTTPS, trusting the test's CA; without it, no connection.
+            out = os.path.join(WORK_DIR, "tls-client")
+            client = [os.environ["CAMDEPTH_CLIENT"], "predict", SAMPLE, "--f", "500", "--cx",
+                      "320", "--cy", "240", "--outputs", "depth", "--out", out, "--server",
+                      "https://127.0.0.1:%d" % d.port]
+            p = subprocess.run(client + ["--ca-file", self.cert], capture_output=True,
+                               text=True, timeout=300)
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            self.assertTrue(os.path.isfile(os.path.join(out, "sample", "depth.exr")))
+            p = subprocess.run(client, capture_output=True, text=True, timeout=300)
+            self.assertEqual(p.returncode, 3, p.stdout + p.stderr)
         finally:
             self.assertEqual(d.terminate(), 0)
 
