@@ -6,12 +6,14 @@
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
-#        [--imagenet] [--furnished F] [--close C]
+#        [--imagenet] [--furnished F] [--close C] [--no-photos]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
 # --furnished F: a fraction F of the rendered scenes are rooms furnished from Sweet Home 3D's
-# catalogue (issue 15); --close C: a fraction C of the viewpoints are close views of furniture.
+# catalogue (issue 15); --close C: a fraction C of the viewpoints are close views of furniture;
+# --no-photos: the furnished rooms get procedural materials instead of photographs (the
+# texture ablation).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
 # --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
@@ -26,7 +28,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=() furnished=0 close=0
+balance=() furnished=0 close=0 photos=1
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -39,6 +41,7 @@ while [[ $# -gt 0 ]]; do
       if [[ ${2:-} =~ ^[0-9]+$ ]]; then steps=$2; shift; fi ;;
     --furnished) furnished=${2:?--furnished needs a fraction}; shift ;;
     --close) close=${2:?--close needs a fraction}; shift ;;
+    --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
@@ -50,6 +53,7 @@ done
 render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
 [[ $furnished == 0 ]] || render+="&furnished=$furnished"
 [[ $close == 0 ]] || render+="&close=$close"
+[[ $photos == 1 ]] || render+="&photos=0"
 validate=(--validate "sun3d-fragment-2=generic:$real/sun3d_xtion?prefix=frag2_"
   --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
 if [[ ${#real_data[@]} -eq 0 ]]; then
