@@ -22,6 +22,16 @@ struct ConnectionLimits {
   double max_request_rate_per_client = 0;
 };
 
+// How long a connection may take over each part, and what a refusal says (server/http_socket.h).
+struct SocketTimeouts {
+  int request_s = 30;  // from a request's first byte to its last
+  int idle_s = 5;      // a keep-alive connection waiting for its next request
+  int write_s = 30;
+  int max_header_bytes = 32 << 10;
+  int keep_alive_requests = 100;
+  int retry_after_s = 1;
+};
+
 struct ConnectionCounts {
   int open = 0;
   uint64_t accepted = 0;

@@ -111,12 +111,12 @@ HttpResponse problem_response(int status, const std::string& slug, const std::st
 }
 
 struct HttpServer::Impl {
-  Impl(const HttpOptions& o, const ConnectionLimits& limits, const SocketTimeouts& timeouts)
+  explicit Impl(const HttpOptions& o)
       : options(o),
-        table(limits),
+        table(o.limits),
         tls(o.tls_certificate.empty() ? nullptr
                                       : std::make_unique<TlsContext>(o.tls_certificate, o.tls_key)),
-        server(table, timeouts, tls.get()) {}
+        server(table, o.timeouts, tls.get()) {}
   const HttpOptions options;
   ConnectionTable table;
   const std::unique_ptr<TlsContext> tls;
@@ -172,7 +172,7 @@ struct HttpServer::Impl {
     const double wait = table.take_request(r.remote_addr);
     if (wait <= 0) return;
     char rate[32];
-    std::snprintf(rate, sizeof rate, "%g", options.max_request_rate_per_client);
+    std::snprintf(rate, sizeof rate, "%g", options.limits.max_request_rate_per_client);
     throw HttpError(
         429, "rate-limited", "Too Many Requests",
         std::string("more than ") + rate + " requests a second from " + r.remote_addr +
@@ -226,13 +226,14 @@ struct HttpServer::Impl {
     }
     const ConnectionTable::Upload upload = server.reserve_upload(declared);
     if (!upload)
-      return refuse_body(endpoint, r,
-                         HttpError(503, "uploads-full", "Service Unavailable",
-                                   "the daemon is receiving as many request bodies as it may hold "
-                                   "(max_upload_bytes " +
-                                       std::to_string(options.max_upload_bytes) + "); retry later",
-                                   {{"Retry-After", std::to_string(options.retry_after_s)}}),
-                         out);
+      return refuse_body(
+          endpoint, r,
+          HttpError(503, "uploads-full", "Service Unavailable",
+                    "the daemon is receiving as many request bodies as it may hold "
+                    "(max_upload_bytes " +
+                        std::to_string(options.limits.max_upload_bytes) + "); retry later",
+                    {{"Retry-After", std::to_string(options.timeouts.retry_after_s)}}),
+          out);
     ReceivedBody body;
     if (!read_body(r, reader, body)) {
       const int status = out.status;
@@ -296,32 +297,8 @@ struct HttpServer::Impl {
   }
 };
 
-namespace {
-
-ConnectionLimits connection_limits(const HttpOptions& o) {
-  ConnectionLimits l;
-  l.max_connections = o.max_connections;
-  l.max_per_client = o.max_connections_per_client;
-  l.max_upload_bytes = o.max_upload_bytes;
-  l.max_request_rate_per_client = o.max_request_rate_per_client;
-  l.max_request_rate_per_client = o.max_request_rate_per_client;
-  return l;
-}
-
-SocketTimeouts socket_timeouts(const HttpOptions& o) {
-  SocketTimeouts t;
-  t.request_s = o.request_timeout_s;
-  t.idle_s = o.idle_timeout_s;
-  t.write_s = o.write_timeout_s;
-  t.max_header_bytes = o.max_header_bytes;
-  t.retry_after_s = o.retry_after_s;
-  return t;
-}
-
-}  // namespace
-
 HttpServer::HttpServer(std::vector<Route> routes, HttpOptions options, RequestObserver observer)
-    : impl_(std::make_unique<Impl>(options, connection_limits(options), socket_timeouts(options))) {
+    : impl_(std::make_unique<Impl>(options)) {
   impl_->routes = std::move(routes);
   impl_->observer = std::move(observer);
   httplib::Server& s = impl_->server;
@@ -362,7 +339,7 @@ int HttpServer::bind(const std::string& host, int port) {
   if (bound <= 0)
     throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port) +
                              (errno ? std::string(": ") + std::strerror(errno) : ""));
-  impl_->server.listen_backlog(std::min(impl_->options.max_connections, 4096));
+  impl_->server.listen_backlog(std::min(impl_->options.limits.max_connections, 4096));
   return bound;
 }
 

@@ -64,15 +64,8 @@ struct Route {
 
 struct HttpOptions {
   long long max_body_bytes = 64ll << 20;
-  long long max_upload_bytes = 1ll << 30;  // bodies being received or held, all together
-  int max_connections = 1024;
-  int max_connections_per_client = 0;      // 0: no limit
-  double max_request_rate_per_client = 0;  // requests a second from one address; 0: no limit
-  int max_header_bytes = 32 << 10;
-  int request_timeout_s = 30;  // from a request's first byte to its last
-  int idle_timeout_s = 5;      // a keep-alive connection waiting for its next request
-  int write_timeout_s = 30;
-  int retry_after_s = 1;
+  ConnectionLimits limits;
+  SocketTimeouts timeouts;
   std::string tls_certificate, tls_key;  // both set: HTTPS (PEM files)
 };
 

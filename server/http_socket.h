@@ -27,15 +27,6 @@
 
 namespace camdepth::server {
 
-struct SocketTimeouts {
-  int request_s = 30;
-  int idle_s = 5;
-  int write_s = 30;
-  int max_header_bytes = 32 << 10;
-  int keep_alive_requests = 100;
-  int retry_after_s = 1;
-};
-
 // The daemon's certificate chain and private key, loaded once. Throws std::runtime_error
 // naming the file and OpenSSL's reason when they cannot be used together.
 class TlsContext {

@@ -148,14 +148,14 @@ int serve(const Config& config) {
   Service service(config);
   HttpOptions http;
   http.max_body_bytes = config.max_body_bytes;
-  http.max_upload_bytes = config.max_upload_bytes;
-  http.max_connections = config.max_connections;
-  http.max_connections_per_client = config.max_connections_per_client;
-  http.max_request_rate_per_client = config.max_request_rate_per_client;
-  http.max_header_bytes = config.max_header_bytes;
-  http.request_timeout_s = config.request_timeout_s;
-  http.idle_timeout_s = config.idle_timeout_s;
-  http.retry_after_s = config.retry_after_s;
+  http.limits.max_upload_bytes = config.max_upload_bytes;
+  http.limits.max_connections = config.max_connections;
+  http.limits.max_per_client = config.max_connections_per_client;
+  http.limits.max_request_rate_per_client = config.max_request_rate_per_client;
+  http.timeouts.max_header_bytes = config.max_header_bytes;
+  http.timeouts.request_s = config.request_timeout_s;
+  http.timeouts.idle_s = config.idle_timeout_s;
+  http.timeouts.retry_after_s = config.retry_after_s;
   http.tls_certificate = config.tls_certificate;
   http.tls_key = config.tls_key;
   HttpServer server(service.routes(), http, [&service](const std::string& e, int s, double t) {

@@ -10,7 +10,20 @@
 
 namespace camdepth::server {
 namespace {
+
 const char* const kNoWorkingDevice = "no worker has a working device: its engine is being rebuilt";
+
+// What a device failure said, or "" for any other failure.
+std::string device_failure(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const Error& e) {
+    return e.kind() == ErrorKind::kDevice ? e.what() : "";
+  } catch (...) {
+    return "";
+  }
+}
+
 }  // namespace
 
 struct Scheduler::Job {
@@ -163,22 +176,18 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
   try {
     out = engine->predict_batch(images, ks);
   } catch (...) {
-    if (batch.size() == 1) {
-      batch.front()->result.set_exception(std::current_exception());
-      try {
-        throw;
-      } catch (const Error& e) {
-        if (e.kind() == ErrorKind::kDevice) recover(worker, e.what());
-      } catch (...) {
+    if (batch.size() > 1) {
+      // One job's failure must not fail the others: run each on its own.
+      for (auto& j : batch) {
+        std::vector<std::unique_ptr<Job>> single;
+        single.push_back(std::move(j));
+        run_batch(worker, std::move(single));
       }
       return;
     }
-    // One job's failure must not fail the others: run each on its own.
-    for (auto& j : batch) {
-      std::vector<std::unique_ptr<Job>> single;
-      single.push_back(std::move(j));
-      run_batch(worker, std::move(single));
-    }
+    batch.front()->result.set_exception(std::current_exception());
+    const std::string failure = device_failure(std::current_exception());
+    if (!failure.empty()) recover(worker, failure);
     return;
   }
   // The engine may split a batch into passes (same padded size, different valid sizes): each

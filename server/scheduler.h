@@ -1,5 +1,6 @@
 #pragma once
-// The request queue and its workers: every lock of camdepthd lives here.
+// The request queue and its workers: every lock of the inference side lives here (the HTTP
+// side's are in server/connections.* and server/http_socket.*).
 //
 // A bounded FIFO of jobs; one worker thread per engine (one engine per OpenCL device in use).
 // A worker takes the oldest job and, when more jobs of the same network input size are queued,

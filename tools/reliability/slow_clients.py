@@ -15,15 +15,7 @@ import sys
 import threading
 import time
 
-
-def process_state(pid):
-    fields = {}
-    with open("/proc/%d/status" % pid) as f:
-        for line in f:
-            key, _, value = line.partition(":")
-            fields[key] = value.split()
-    return {"rss_mb": int(fields["VmRSS"][0]) // 1024, "threads": int(fields["Threads"][0]),
-            "fds": len(os.listdir("/proc/%d/fd" % pid))}
+from load import process_state  # tools/reliability/load.py, beside this file
 
 
 def timed_get(port, path, timeout):
