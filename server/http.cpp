@@ -10,7 +10,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "proto/wire.h"
 #include "server/http_socket.h"
@@ -124,6 +126,12 @@ struct HttpServer::Impl {
   std::vector<Route> routes;
   RequestObserver observer;
   std::atomic<uint64_t> next_id{1};
+  // httplib's stop() does nothing until its accept loop runs, so serve() and stop() agree here
+  // on whether there is a loop to stop.
+  std::mutex serve_mutex;
+  bool serving = false;
+  bool stop_requested = false;
+  std::atomic<bool> serve_returned{false};
 
   std::string request_id(const httplib::Request& r) {
     const std::string sent = r.get_header_value("X-Request-Id");
@@ -343,10 +351,26 @@ int HttpServer::bind(const std::string& host, int port) {
   return bound;
 }
 
-void HttpServer::serve() { impl_->server.listen_after_bind(); }
+void HttpServer::serve() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->serve_mutex);
+    if (impl_->stop_requested) return;
+    impl_->serving = true;
+  }
+  impl_->server.listen_after_bind();
+  impl_->serve_returned.store(true);
+}
 
 void HttpServer::stop() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->serve_mutex);
+    impl_->stop_requested = true;
+    if (!impl_->serving) return;  // serve() has not begun and now never will
+  }
   impl_->server.begin_stop();
+  // A stop that comes early (a model that fails to load at once) waits for the loop to start.
+  while (!impl_->server.is_running() && !impl_->serve_returned.load())
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   impl_->server.stop();
 }
 

@@ -31,10 +31,13 @@ if(TARGET camdepth_train)
                    -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_train
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.cmake)
   set_tests_properties(cli_train PROPERTIES TIMEOUT 900)
+endif()
+# The experiment scripts are shell around camdepth-train and camdepth, which TrainRun.* and
+# cli_train already run under the sanitizers; here they would add five minutes to the CI.
+if(TARGET camdepth_train AND NOT CAMDEPTH_SANITIZE)
   add_test(NAME experiments_tiny
            COMMAND ${CMAKE_COMMAND} -DBIN_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/experiments
-                   -DSANITIZED=${CAMDEPTH_SANITIZE}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/experiments_test.cmake)
   set_tests_properties(experiments_tiny PROPERTIES TIMEOUT 1200)
 endif()
@@ -83,6 +86,13 @@ add_executable(test_connections test_connections.cpp ${CMAKE_SOURCE_DIR}/server/
 target_include_directories(test_connections PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(test_connections PRIVATE GTest::gtest_main Threads::Threads)
 gtest_discover_tests(test_connections DISCOVERY_TIMEOUT 60)
+
+add_executable(test_http test_http.cpp ${CMAKE_SOURCE_DIR}/server/http.cpp
+               ${CMAKE_SOURCE_DIR}/server/http_socket.cpp ${CMAKE_SOURCE_DIR}/server/connections.cpp)
+target_include_directories(test_http PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(test_http PRIVATE camdepth_proto camdepth_httplib OpenSSL::SSL
+                      OpenSSL::Crypto GTest::gtest_main Threads::Threads)
+gtest_discover_tests(test_http DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 add_executable(test_png test_png.cpp)
 target_link_libraries(test_png PRIVATE camdepth_io GTest::gtest_main)

@@ -48,13 +48,7 @@ endfunction()
 
 run_recipe(small_model.sh ${WORK_DIR}/small)
 
-# The real-camera recipe and table, where the shared pretrained files and real frames are; in
-# the Release build only (the sanitizer build runs the same engine paths in its unit tests, and
-# these scripts would add minutes to it).
-if(SANITIZED)
-  message(STATUS "skipped the real-camera experiments in the sanitizer build")
-  return()
-endif()
+# The real-camera recipe and table, where the shared pretrained files and real frames are.
 if(DEFINED ENV{CAMDEPTH_SHARED_DIR})
   set(shared $ENV{CAMDEPTH_SHARED_DIR})
 else()

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "engine/device.h"
 #include "engine/error.h"
@@ -44,18 +45,16 @@ TEST(Devices, KernelBinariesAreCachedPerDevice) {
   EXPECT_GE(binaries, 6u) << "one binary per kernel family";
   const auto warm = Device::open("", dir.string());
   EXPECT_TRUE(warm->built_from_cache());
-  // Truncated or corrupted entries are rebuilt, never handed to the driver.
-  bool truncate = true;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.path().extension() != ".bin") continue;
-    if (truncate) {
-      fs::resize_file(e.path(), fs::file_size(e.path()) / 2);
-    } else {
-      std::fstream f(e.path(), std::ios::in | std::ios::out | std::ios::binary);
-      f.seekp(100);
-      f.write("garbage!", 8);
-    }
-    truncate = !truncate;
+  // A truncated and a corrupted entry are rebuilt, never handed to the driver; two families
+  // only, since every rebuilt family costs a full compile.
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".bin") entries.push_back(e.path());
+  fs::resize_file(entries[0], fs::file_size(entries[0]) / 2);
+  {
+    std::fstream f(entries[1], std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.write("garbage!", 8);
   }
   const auto rebuilt = Device::open("", dir.string());
   EXPECT_FALSE(rebuilt->built_from_cache());
