@@ -41,6 +41,10 @@ CalibratedCamera read_camera_info(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   std::string text = s.str();
+  // Calibration files are text. OpenCV 4.6 reads a memory buffer up to its first NUL and then
+  // past it (a crash found by fuzz_camera_info), so NULs are refused here.
+  if (text.find('\0') != std::string::npos)
+    throw std::runtime_error(path + ": not a text file (it holds NUL bytes)");
   const bool xml = text.find("<?xml") != std::string::npos;
   const bool json_text = !text.empty() && text.find_first_not_of(" \t\r\n") != std::string::npos &&
                          text[text.find_first_not_of(" \t\r\n")] == '{';
@@ -59,18 +63,22 @@ CalibratedCamera read_camera_info(const std::string& path) {
   if (!fs.isOpened()) throw std::runtime_error(path + ": cannot parse the camera info file");
   std::vector<double> m;
   bool found = false;
-  for (const char* key : {"camera_matrix", "cameraMatrix", "K", "k", "intrinsics"})
-    if (matrix_values(fs[key], m)) {
-      found = true;
-      break;
-    }
+  CalibratedCamera c;
+  try {  // OpenCV throws on nodes that parse but do not hold what they say (rows x cols)
+    for (const char* key : {"camera_matrix", "cameraMatrix", "K", "k", "intrinsics"})
+      if (matrix_values(fs[key], m)) {
+        found = true;
+        break;
+      }
+    c.width = first_int(fs, {"image_width", "width", "imageWidth"});
+    c.height = first_int(fs, {"image_height", "height", "imageHeight"});
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(path + ": a malformed matrix or value: " + e.err);
+  }
   if (!found)
     throw std::runtime_error(path + ": no 3x3 camera matrix (camera_matrix, cameraMatrix, K or k)");
-  CalibratedCamera c;
   // Calibration tools put pixel centres at integer coordinates; camdepth puts them at i + 0.5.
   c.k = {m[0], m[4], m[2] + 0.5, m[5] + 0.5};
-  c.width = first_int(fs, {"image_width", "width", "imageWidth"});
-  c.height = first_int(fs, {"image_height", "height", "imageHeight"});
   if (!(c.k.fx > 0) || !(c.k.fy > 0))
     throw std::runtime_error(path + ": the camera matrix has no positive focal lengths");
   return c;

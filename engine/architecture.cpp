@@ -1,6 +1,10 @@
 #include "engine/architecture.h"
 
+#include <array>
+#include <cfloat>
+#include <climits>
 #include <cmath>
+#include <type_traits>
 
 #include "engine/error.h"
 
@@ -14,13 +18,53 @@ using nlohmann::json;
 }
 
 template <typename T>
+struct IsArray : std::false_type {};
+template <typename E, size_t N>
+struct IsArray<std::array<E, N>> : std::true_type {};
+
+// nlohmann converts any number to any arithmetic type, and a number past an int's or a float's
+// range is undefined behaviour (found by fuzz_architecture), so numbers are checked here.
+int int_of(const json& v, const std::string& key) {
+  if (!v.is_number_integer()) bad("'" + key + "' must be an integer");
+  const bool too_large = v.is_number_unsigned()
+                             ? v.get<uint64_t>() > uint64_t{INT_MAX}
+                             : v.get<int64_t>() > INT_MAX || v.get<int64_t>() < INT_MIN;
+  if (too_large) bad("'" + key + "' is out of range");
+  return static_cast<int>(v.get<int64_t>());
+}
+
+float float_of(const json& v, const std::string& key) {
+  if (!v.is_number()) bad("'" + key + "' must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d) || std::fabs(d) > FLT_MAX) bad("'" + key + "' is out of range");
+  return static_cast<float>(d);
+}
+
+template <typename T>
+T convert(const json& v, const std::string& key) {
+  if constexpr (std::is_same_v<T, int>) {
+    return int_of(v, key);
+  } else if constexpr (std::is_same_v<T, float>) {
+    return float_of(v, key);
+  } else if constexpr (IsArray<T>::value) {
+    T out{};
+    if (!v.is_array() || v.size() != out.size())
+      bad("'" + key + "' needs " + std::to_string(out.size()) + " entries");
+    for (size_t i = 0; i < out.size(); ++i) out[i] = convert<typename T::value_type>(v[i], key);
+    return out;
+  } else {
+    try {
+      return v.get<T>();
+    } catch (const json::exception&) {
+      bad("key '" + key + "' has the wrong type");
+    }
+  }
+}
+
+template <typename T>
 T value_or(const json& j, const char* key, T fallback) {
   if (!j.contains(key)) return fallback;
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception&) {
-    bad(std::string("key '") + key + "' has the wrong type");
-  }
+  return convert<T>(j.at(key), key);
 }
 
 int positive(const json& j, const char* key, int fallback) {
@@ -42,9 +86,8 @@ std::vector<int> int_list(const json& j, const char* key, size_t expected) {
   if (!j.contains(key) || !j.at(key).is_array()) bad(std::string("'") + key + "' must be a list");
   std::vector<int> out;
   for (const auto& v : j.at(key)) {
-    if (!v.is_number_integer() || v.get<int>() <= 0)
-      bad(std::string("'") + key + "' must hold positive integers");
-    out.push_back(v.get<int>());
+    out.push_back(int_of(v, key));
+    if (out.back() <= 0) bad(std::string("'") + key + "' must hold positive integers");
   }
   if (out.size() != expected)
     bad(std::string("'") + key + "' needs " + std::to_string(expected) + " entries");
@@ -166,8 +209,7 @@ FastDepthDecoderSpec parse_fastdepth_decoder(const json& d, const EncoderSpec& e
   f.activation = parse_activation(value_or<std::string>(d, "activation", "relu"));
   const std::vector<int> skips = skip_channels(e);
   for (const auto& v : d.value("additive_skips", json::array())) {
-    if (!v.is_number_integer()) bad("'additive_skips' must hold encoder levels");
-    const int level = v.get<int>();
+    const int level = int_of(v, "additive_skips");
     if (level < 1 || level >= levels)
       bad("additive skip level " + std::to_string(level) + " is not between 1 and " +
           std::to_string(levels - 1));

@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include "engine/error.h"
+#include "io/images.h"
 #include "proto/wire.h"
 
 namespace camdepth::server {
@@ -206,6 +208,40 @@ PredictRequest parse_predict(const HttpRequest& r) {
   }
   apply_accept(r, p);
   return p;
+}
+
+namespace {
+
+void check_size(int w, int h, const Limits& limits) {
+  if (w > limits.max_side || h > limits.max_side ||
+      static_cast<long long>(w) * h > limits.max_pixels)
+    throw HttpError(413, "too-large", "Content Too Large",
+                    "the image is " + std::to_string(w) + "x" + std::to_string(h) +
+                        ", over the limit of " + std::to_string(limits.max_pixels) +
+                        " pixels and " + std::to_string(limits.max_side) + " per side");
+}
+
+}  // namespace
+
+void check_declared_size(const PredictRequest& req, const Limits& limits) {
+  const cv::Size declared = io::declared_size(req.image);
+  check_size(declared.width, declared.height, limits);
+}
+
+cv::Mat decode_image(const PredictRequest& req, const Limits& limits) {
+  cv::Mat image;
+  try {
+    image = io::decode_rgb(req.image, "image");
+  } catch (const Error& e) {
+    throw HttpError(400, "undecodable-image", "Undecodable image", e.what());
+  }
+  check_size(image.cols, image.rows, limits);
+  try {
+    validate_intrinsics(req.k, image.cols, image.rows, limits);
+  } catch (const Error& e) {
+    throw HttpError(422, "invalid-intrinsics", "Invalid intrinsics", e.what());
+  }
+  return image;
 }
 
 }  // namespace camdepth::server

@@ -1,6 +1,7 @@
 #pragma once
 // The two encodings of POST /v1/predict (multipart/form-data and JSON) read into one request.
 // Every way a request can be malformed is an HttpError with the status of proto/openapi.yaml.
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,5 +24,13 @@ struct PredictRequest {
 // 422 intrinsics that are not finite numbers. Checks against the image (f > 0, principal
 // point near the image) come after decoding.
 PredictRequest parse_predict(const HttpRequest& r);
+
+// 413 when the size a PNG or JPEG header declares is over the limits: checked before the
+// request waits for a place, and before anything is allocated for the image.
+void check_declared_size(const PredictRequest& req, const Limits& limits);
+
+// The image as 8-bit RGB: 400 for bytes that are no image, 413 over the limits, 422 for
+// intrinsics that do not fit it (f <= 0, the principal point far outside).
+cv::Mat decode_image(const PredictRequest& req, const Limits& limits);
 
 }  // namespace camdepth::server

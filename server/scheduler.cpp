@@ -203,14 +203,16 @@ void Scheduler::run_batch(size_t worker, std::vector<std::unique_ptr<Job>> batch
     runs[p.batch_run] = {p.batch_size, p.run_seconds};
     run_waits[p.batch_run].push_back(waits[i]);
   }
+  // Metrics first: a client that has its answer must find its batch counted in /metrics
+  // (the flake of MixedValidSizesAreReportedAsTheyRan, seen under TSan's slower threads).
+  if (observer_)
+    for (size_t r = 0; r < runs.size(); ++r) observer_(runs[r].first, runs[r].second, run_waits[r]);
   for (size_t i = 0; i < batch.size(); ++i) {
     const int size = out[i].batch_size;
     const double seconds = out[i].run_seconds;
     batch[i]->result.set_value(
         JobResult{std::move(out[i]), waits[i], seconds, size, engine->info().device_name});
   }
-  if (observer_)
-    for (size_t r = 0; r < runs.size(); ++r) observer_(runs[r].first, runs[r].second, run_waits[r]);
 }
 
 void Scheduler::trim_when_idle(std::unique_lock<std::mutex>& lock) {

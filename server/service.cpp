@@ -4,7 +4,6 @@
 #include <optional>
 
 #include "engine/error.h"
-#include "io/images.h"
 #include "io/maps.h"
 #include "proto/wire.h"
 #include "server/predict_request.h"
@@ -139,16 +138,7 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   Limits limits;
   limits.max_pixels = config_.max_pixels;
   limits.max_side = config_.max_side;
-  const cv::Size declared = io::declared_size(req.image);
-  auto check_size = [&](int w, int h) {
-    if (w > limits.max_side || h > limits.max_side ||
-        static_cast<long long>(w) * h > limits.max_pixels)
-      throw HttpError(413, "too-large", "Content Too Large",
-                      "the image is " + std::to_string(w) + "x" + std::to_string(h) +
-                          ", over the limit of " + std::to_string(limits.max_pixels) +
-                          " pixels and " + std::to_string(limits.max_side) + " per side");
-  };
-  check_size(declared.width, declared.height);
+  check_declared_size(req, limits);
   std::optional<Scheduler::Admission> admission;  // until the response is built
   try {
     admission.emplace(scheduler, deadline);
@@ -157,19 +147,8 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   }
   std::optional<Scheduler::Arrival> arriving;
   arriving.emplace(scheduler);  // until submitted: a worker may wait for this request's batch
-  cv::Mat image;
-  try {
-    image = io::decode_rgb(req.image, "image");
-  } catch (const Error& e) {
-    throw HttpError(400, "undecodable-image", "Undecodable image", e.what());
-  }
-  check_size(image.cols, image.rows);
+  cv::Mat image = decode_image(req, limits);
   res.log_note = std::to_string(image.cols) + "x" + std::to_string(image.rows);
-  try {
-    validate_intrinsics(req.k, image.cols, image.rows, limits);
-  } catch (const Error& e) {
-    throw HttpError(422, "invalid-intrinsics", "Invalid intrinsics", e.what());
-  }
 
   std::future<JobResult> pending;
   try {

@@ -111,9 +111,15 @@ foreach(t daemon connections faults client_cli install)
     "CAMDEPTHD=$<TARGET_FILE:camdepthd>;CAMDEPTH_CLIENT=$<TARGET_FILE:camdepth-client>;SOURCE_DIR=${CMAKE_SOURCE_DIR};SHIPPED_MODEL=${CAMDEPTH_SHIPPED_MODEL};SHIPPED_MODEL_ID=${CAMDEPTH_SHIPPED_MODEL_ID};BUILD_DIR=${CMAKE_BINARY_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/server_${t};KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/kernel-cache;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 
-# The Debian package builds its own Release tree; the sanitizer suite leaves it out.
+# The Debian package: of this tree when it is a Release tree for /usr (as CI's), else of a
+# Release tree of its own; the sanitizer suite leaves it out.
 if(NOT CAMDEPTH_SANITIZE)
+  set(packaged_tree "")
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr" AND CMAKE_BUILD_TYPE STREQUAL "Release")
+    set(packaged_tree ${CMAKE_BINARY_DIR})
+  endif()
   add_test(NAME deb_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh
-                                    ${CMAKE_CURRENT_BINARY_DIR}/deb ${CAMDEPTH_SHIPPED_MODEL_FILE})
+                                    ${CMAKE_CURRENT_BINARY_DIR}/deb ${CAMDEPTH_SHIPPED_MODEL_FILE}
+                                    ${packaged_tree})
   set_tests_properties(deb_package PROPERTIES TIMEOUT 1200)
 endif()

@@ -1,14 +1,24 @@
 #!/usr/bin/env bash
 # The .deb as CPack builds it (tools/make-deb.sh): its Debian dependencies, its files, its
 # conffile, and the unit inside it passing systemd-analyze verify.
-# usage: tests/deb_test.sh WORK_DIR MODEL_FILE (the shipped model's file name)
+# usage: tests/deb_test.sh WORK_DIR MODEL_FILE [BUILD_DIR]
+#   MODEL_FILE: the shipped model's file name. BUILD_DIR: a built tree configured with
+#   -DCMAKE_INSTALL_PREFIX=/usr, packaged as it is (CI's Release tree) instead of building one.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=$1
-model=${2:?usage: deb_test.sh WORK_DIR MODEL_FILE}
+model=${2:?usage: deb_test.sh WORK_DIR MODEL_FILE [BUILD_DIR]}
+tree=${3:-}
 mkdir -p "$work"
-deb=$("$root/tools/make-deb.sh" "$work/tree" 2>"$work/make-deb.log" | tail -1) ||
-  { cat "$work/make-deb.log"; exit 1; }
+if [ -n "$tree" ]; then
+  rm -rf "$work/pkg"
+  (cd "$work" && cpack -G DEB --config "$tree/CPackConfig.cmake" -B "$work/pkg") \
+    >"$work/make-deb.log" 2>&1 || { cat "$work/make-deb.log"; exit 1; }
+  deb=$(ls "$work"/pkg/camdepth_*.deb)
+else
+  deb=$("$root/tools/make-deb.sh" "$work/tree" 2>"$work/make-deb.log" | tail -1) ||
+    { cat "$work/make-deb.log"; exit 1; }
+fi
 fail() { echo "deb_test: $*" >&2; exit 1; }
 info=$(dpkg-deb -I "$deb")
 for dep in 'pocl-opencl-icd | opencl-icd' libopencv-core406 libopencv-imgcodecs406 \

@@ -105,6 +105,12 @@ TEST(Architecture, RejectsBadDescriptions) {
        },
        "std"},
       {[](auto& j) { j["default_longest_side"] = "big"; }, "default_longest_side"},
+      // Numbers past an int or a float (found by fuzz_architecture: undefined behaviour).
+      {[](auto& j) { j["encoder"]["stem"]["kernel"] = 6.7e70; }, "kernel"},
+      {[](auto& j) { j["encoder"]["stem"]["channels"] = 1ll << 40; }, "channels"},
+      {[](auto& j) { j["encoder"]["stem"]["kernel"] = 3.5; }, "kernel"},
+      {[](auto& j) { j["decoder"]["leaky_slope"] = 1e300; }, "leaky_slope"},
+      {[](auto& j) { j["decoder"]["widths"][0] = 1ull << 63; }, "widths"},
   };
   expect_rejected("small", cases);
 }

@@ -181,7 +181,7 @@ TEST(Scheduler, AdmissionBoundsTheRequestsInFlight) {
 }
 
 TEST(Scheduler, AnIdleServiceHandsFreedHeapBack) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   GTEST_SKIP() << "the sanitizer's allocator keeps its own heap";
 #else
   mallopt(M_MMAP_THRESHOLD, 64 << 20);  // as camdepthd: big blocks come from the heap

@@ -2,7 +2,7 @@
 # Installs the Debian packages camdepth builds and tests with, skipping what is present.
 set -euo pipefail
 packages=(
-  build-essential cmake pkg-config clang-format
+  build-essential cmake pkg-config clang-format clang-14 libclang-rt-14-dev
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libopencv-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev zlib1g-dev libzip-dev sweethome3d-furniture
   libgtest-dev libbenchmark-dev jq file

@@ -4,7 +4,7 @@ import os
 import subprocess
 import unittest
 
-from daemon import MODEL_ID, SAMPLE, WORK_DIR, Daemon, exr_info, png_info, png_rgb
+from daemon import MODEL_ID, SAMPLE, SOURCE_DIR, WORK_DIR, Daemon, exr_info, png_info, png_rgb
 
 CLIENT = os.environ["CAMDEPTH_CLIENT"]
 
@@ -91,11 +91,17 @@ camera_matrix: !!opencv-matrix
             self.assertEqual(code, 0, text)
             with open(os.path.join(out, "sample", "inverse_depth.exr"), "rb") as f:
                 self.assertEqual(exr_info(f.read())[:2], (640, 480))
-        bad = self.write("bad.yaml", "image_width: 640\n")
-        code, text = run("predict", SAMPLE, "--camera-info", bad, "--out", WORK_DIR,
-                         "--server", self.server)
-        self.assertEqual(code, 2, text)
-        self.assertIn("camera matrix", text)
+        # The last two were found by fuzz_camera_info: OpenCV threw from inside the reader,
+        # and crashed on a NUL byte in an XML file.
+        corpus = os.path.join(SOURCE_DIR, "tests", "fuzz", "corpus", "camera_info")
+        for path, message in [(self.write("bad.yaml", "image_width: 640\n"), "camera matrix"),
+                              (os.path.join(corpus, "regression-matrix-rows-mismatch.yaml"),
+                               "a malformed matrix"),
+                              (os.path.join(corpus, "regression-nul-in-xml.xml"), "NUL bytes")]:
+            code, text = run("predict", SAMPLE, "--camera-info", path, "--out", WORK_DIR,
+                             "--server", self.server)
+            self.assertEqual(code, 2, text)
+            self.assertIn(message, text)
 
     def test_health_and_model(self):
         code, text = run("health", "--server", self.server)
