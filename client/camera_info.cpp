@@ -57,7 +57,7 @@ CalibratedCamera read_camera_info(const std::string& path) {
   cv::FileStorage fs;
   try {
     fs.open(text, flags);
-  } catch (const cv::Exception& e) {
+  } catch (const std::exception& e) {  // cv::Exception, and std::length_error (fuzz_camera_info)
     throw std::runtime_error(path + ": not a YAML, XML or JSON calibration file");
   }
   if (!fs.isOpened()) throw std::runtime_error(path + ": cannot parse the camera info file");
@@ -74,6 +74,8 @@ CalibratedCamera read_camera_info(const std::string& path) {
     c.height = first_int(fs, {"image_height", "height", "imageHeight"});
   } catch (const cv::Exception& e) {
     throw std::runtime_error(path + ": a malformed matrix or value: " + e.err);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": a malformed matrix or value: " + e.what());
   }
   if (!found)
     throw std::runtime_error(path + ": no 3x3 camera matrix (camera_matrix, cameraMatrix, K or k)");

@@ -5,6 +5,8 @@
 # a leak, an input slower than 10 s or over 2 GiB fails the run; the input is kept in
 # BUILD_DIR/artifacts/. Prints one line per target: executions, coverage, corpus size.
 # usage: tools/fuzz.sh BUILD_DIR SECONDS [NAME...]   (NAME: http_request, config, ...)
+# CAMDEPTH_FUZZ_SEED: libFuzzer's -seed; 1 by default, so that CI explores the same inputs
+# every run; 0 for a new exploration each time (longer runs by hand).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=$1
@@ -29,7 +31,9 @@ export LSAN_OPTIONS=suppressions=$root/tools/lsan.supp
 export TMPDIR=${TMPDIR:-/tmp}
 failed=()
 for name in "${names[@]}"; do
-  corpus=$dir/corpus/$name  # grows as the fuzzer finds new inputs; the seeds stay as they are
+  # What this run finds; each run starts from the seeds alone, so that runs are repeatable.
+  corpus=$dir/corpus/$name
+  rm -rf "$corpus"
   mkdir -p "$corpus"
   seeds=()
   for d in "$root/tests/fuzz/corpus/$name" "$generated/$name"; do
@@ -38,7 +42,7 @@ for name in "${names[@]}"; do
   [ "$name" = architecture ] && seeds+=("$root/models/arch")
   log=$dir/logs/$name.log
   if "$dir/tests/fuzz/fuzz_$name" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -max_len=65536 -print_final_stats=1 -artifact_prefix="$dir/artifacts/$name-" \
+    -max_len=65536 -seed="${CAMDEPTH_FUZZ_SEED:-1}" -print_final_stats=1 -artifact_prefix="$dir/artifacts/$name-" \
     "$corpus" "${seeds[@]}" >"$log" 2>&1; then
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1)

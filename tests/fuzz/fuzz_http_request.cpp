@@ -26,9 +26,10 @@ struct LoopbackServer {
   int port = 0;
 };
 
+// Never destroyed: libFuzzer ends the process while connection threads may still be closing.
 LoopbackServer& loopback() {
-  static LoopbackServer s;
-  return s;
+  static LoopbackServer* s = new LoopbackServer;
+  return *s;
 }
 
 std::vector<server::Route> routes() {

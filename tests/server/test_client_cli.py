@@ -91,13 +91,15 @@ camera_matrix: !!opencv-matrix
             self.assertEqual(code, 0, text)
             with open(os.path.join(out, "sample", "inverse_depth.exr"), "rb") as f:
                 self.assertEqual(exr_info(f.read())[:2], (640, 480))
-        # The last two were found by fuzz_camera_info: OpenCV threw from inside the reader,
-        # and crashed on a NUL byte in an XML file.
+        # The last three were found by fuzz_camera_info: OpenCV threw from inside the reader
+        # (twice), and crashed on a NUL byte in an XML file.
         corpus = os.path.join(SOURCE_DIR, "tests", "fuzz", "corpus", "camera_info")
         for path, message in [(self.write("bad.yaml", "image_width: 640\n"), "camera matrix"),
                               (os.path.join(corpus, "regression-matrix-rows-mismatch.yaml"),
                                "a malformed matrix"),
-                              (os.path.join(corpus, "regression-nul-in-xml.xml"), "NUL bytes")]:
+                              (os.path.join(corpus, "regression-nul-in-xml.xml"), "NUL bytes"),
+                              (os.path.join(corpus, "regression-length-error.yaml"),
+                               "not a YAML, XML or JSON")]:
             code, text = run("predict", SAMPLE, "--camera-info", path, "--out", WORK_DIR,
                              "--server", self.server)
             self.assertEqual(code, 2, text)
