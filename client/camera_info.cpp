@@ -14,6 +14,11 @@ bool matrix_values(const cv::FileNode& n, std::vector<double>& v) {
   if (n.empty()) return false;
   if (n.isMap() && !n["data"].empty() && n["dt"].empty()) return matrix_values(n["data"], v);
   if (n.isMap()) {
+    // A matrix that declares itself larger than 3x3 would be allocated before it is read
+    // (fuzz_camera_info: "rows" of a few bytes asked for gigabytes).
+    if (!n["rows"].isInt() || !n["cols"].isInt()) return false;
+    const int rows = n["rows"], cols = n["cols"];
+    if (rows < 1 || rows > 9 || cols < 1 || cols > 9 || rows * cols != 9) return false;
     cv::Mat m;
     n >> m;
     if (m.total() != 9) return false;
@@ -24,6 +29,29 @@ bool matrix_values(const cv::FileNode& n, std::vector<double>& v) {
   if (!n.isSeq() || n.size() != 9) return false;
   v.clear();
   for (const cv::FileNode& e : n) v.push_back(e.real());
+  return true;
+}
+
+// UTF-8 without control characters other than tab, line feed and carriage return (overlong
+// and surrogate forms are not looked for: the point is to keep binary bytes from OpenCV).
+bool is_text(const std::string& s) {
+  for (size_t i = 0; i < s.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    size_t continuation = 0;
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return false;
+    } else if (c >= 0xc2 && c <= 0xdf) {
+      continuation = 1;
+    } else if (c >= 0xe0 && c <= 0xef) {
+      continuation = 2;
+    } else if (c >= 0xf0 && c <= 0xf4) {
+      continuation = 3;
+    } else {
+      return false;
+    }
+    for (; continuation > 0; --continuation)
+      if (++i >= s.size() || (static_cast<unsigned char>(s[i]) & 0xc0) != 0x80) return false;
+  }
   return true;
 }
 
@@ -42,9 +70,11 @@ CalibratedCamera read_camera_info(const std::string& path) {
   s << in.rdbuf();
   std::string text = s.str();
   // Calibration files are text. OpenCV 4.6 reads a memory buffer up to its first NUL and then
-  // past it (a crash found by fuzz_camera_info), so NULs are refused here.
+  // past it, and loops for ever on some bytes that are not UTF-8 (both found by
+  // fuzz_camera_info), so only UTF-8 text reaches it.
   if (text.find('\0') != std::string::npos)
     throw std::runtime_error(path + ": not a text file (it holds NUL bytes)");
+  if (!is_text(text)) throw std::runtime_error(path + ": not a text file (not UTF-8 text)");
   const bool xml = text.find("<?xml") != std::string::npos;
   const bool json_text = !text.empty() && text.find_first_not_of(" \t\r\n") != std::string::npos &&
                          text[text.find_first_not_of(" \t\r\n")] == '{';

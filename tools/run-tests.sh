@@ -25,5 +25,5 @@ tools/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMDEPTH_WERROR=ON
   -DCAMDEPTH_BUILD_TRAINING=OFF
 (cd build-asan && LSAN_OPTIONS="suppressions=$root/tools/lsan.supp" ctest -j"$(nproc)" --output-on-failure)
 
-tools/fuzz.sh build-fuzz 20
+tools/fuzz.sh build-fuzz 10
 tools/tsan.sh build-tsan

@@ -91,12 +91,17 @@ camera_matrix: !!opencv-matrix
             self.assertEqual(code, 0, text)
             with open(os.path.join(out, "sample", "inverse_depth.exr"), "rb") as f:
                 self.assertEqual(exr_info(f.read())[:2], (640, 480))
-        # The last three were found by fuzz_camera_info: OpenCV threw from inside the reader
-        # (twice), and crashed on a NUL byte in an XML file.
+        # The others were found by fuzz_camera_info: OpenCV threw from inside the reader, crashed
+        # on a NUL byte, allocated gigabytes for a matrix declared huge, and looped for ever.
         corpus = os.path.join(SOURCE_DIR, "tests", "fuzz", "corpus", "camera_info")
         for path, message in [(self.write("bad.yaml", "image_width: 640\n"), "camera matrix"),
                               (os.path.join(corpus, "regression-matrix-rows-mismatch.yaml"),
-                               "a malformed matrix"),
+                               "no 3x3 camera matrix"),
+                              (self.write("huge.yaml", "camera_matrix: !!opencv-matrix\n"
+                                          "  rows: 1000000000\n  cols: 1\n  dt: d\n"
+                                          "  data: [1, 2, 3]\n"), "no 3x3 camera matrix"),
+                              (os.path.join(corpus, "regression-hang-not-utf8.yaml"),
+                               "not UTF-8 text"),
                               (os.path.join(corpus, "regression-nul-in-xml.xml"), "NUL bytes"),
                               (os.path.join(corpus, "regression-length-error.yaml"),
                                "not a YAML, XML or JSON")]:
