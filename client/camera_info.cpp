@@ -32,14 +32,16 @@ bool matrix_values(const cv::FileNode& n, std::vector<double>& v) {
   return true;
 }
 
-// UTF-8 without control characters other than tab, line feed and carriage return (overlong
-// and surrogate forms are not looked for: the point is to keep binary bytes from OpenCV).
-bool is_text(const std::string& s) {
+// Why text is not a text file, or "" when it is: UTF-8 without control characters other
+// than tab, line feed and carriage return (overlong and surrogate forms are not looked for:
+// the point is to keep binary bytes from OpenCV).
+std::string not_text(const std::string& s) {
+  if (s.find('\0') != std::string::npos) return "it holds NUL bytes";
   for (size_t i = 0; i < s.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     size_t continuation = 0;
     if (c < 0x80) {
-      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return false;
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return "not UTF-8 text";
     } else if (c >= 0xc2 && c <= 0xdf) {
       continuation = 1;
     } else if (c >= 0xe0 && c <= 0xef) {
@@ -47,12 +49,13 @@ bool is_text(const std::string& s) {
     } else if (c >= 0xf0 && c <= 0xf4) {
       continuation = 3;
     } else {
-      return false;
+      return "not UTF-8 text";
     }
     for (; continuation > 0; --continuation)
-      if (++i >= s.size() || (static_cast<unsigned char>(s[i]) & 0xc0) != 0x80) return false;
+      if (++i >= s.size() || (static_cast<unsigned char>(s[i]) & 0xc0) != 0x80)
+        return "not UTF-8 text";
   }
-  return true;
+  return "";
 }
 
 int first_int(const cv::FileStorage& fs, std::initializer_list<const char*> keys) {
@@ -72,9 +75,8 @@ CalibratedCamera read_camera_info(const std::string& path) {
   // Calibration files are text. OpenCV 4.6 reads a memory buffer up to its first NUL and then
   // past it, and loops for ever on some bytes that are not UTF-8 (both found by
   // fuzz_camera_info), so only UTF-8 text reaches it.
-  if (text.find('\0') != std::string::npos)
-    throw std::runtime_error(path + ": not a text file (it holds NUL bytes)");
-  if (!is_text(text)) throw std::runtime_error(path + ": not a text file (not UTF-8 text)");
+  if (const std::string why = not_text(text); !why.empty())
+    throw std::runtime_error(path + ": not a text file (" + why + ")");
   const bool xml = text.find("<?xml") != std::string::npos;
   const bool json_text = !text.empty() && text.find_first_not_of(" \t\r\n") != std::string::npos &&
                          text[text.find_first_not_of(" \t\r\n")] == '{';

@@ -1,7 +1,13 @@
 # camdepthd: the HTTP daemon.
-add_executable(camdepthd main.cpp config.cpp connections.cpp heap.cpp http.cpp http_socket.cpp
-               metrics.cpp predict_request.cpp scheduler.cpp service.cpp systemd.cpp)
-target_link_libraries(camdepthd PRIVATE camdepth_engine camdepth_io camdepth_proto
-                      camdepth_httplib OpenSSL::SSL OpenSSL::Crypto)
+# The HTTP layer (httplib behind one route table, connections, limits, TLS): also linked by
+# test_http, test_connections and the fuzzers, so that it is compiled once.
+add_library(camdepth_http STATIC http.cpp http_socket.cpp connections.cpp)
+target_include_directories(camdepth_http PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(camdepth_http PUBLIC camdepth_proto camdepth_httplib OpenSSL::SSL
+                      OpenSSL::Crypto Threads::Threads)
+
+add_executable(camdepthd main.cpp config.cpp heap.cpp metrics.cpp predict_request.cpp
+               scheduler.cpp service.cpp systemd.cpp)
+target_link_libraries(camdepthd PRIVATE camdepth_http camdepth_engine camdepth_io)
 set_target_properties(camdepthd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 install(TARGETS camdepthd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

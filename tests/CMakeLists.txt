@@ -32,8 +32,8 @@ if(TARGET camdepth_train)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.cmake)
   set_tests_properties(cli_train PROPERTIES TIMEOUT 900)
 endif()
-# The experiment scripts are shell around camdepth-train and camdepth, which TrainRun.* and
-# cli_train already run under the sanitizers; here they would add five minutes to the CI.
+# The experiment scripts are shell around camdepth-train and camdepth (TrainRun.* and cli_train
+# run those); in a sanitizer build they would add five minutes to the CI.
 if(TARGET camdepth_train AND NOT CAMDEPTH_SANITIZE)
   add_test(NAME experiments_tiny
            COMMAND ${CMAKE_COMMAND} -DBIN_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
@@ -82,16 +82,12 @@ add_executable(test_faults test_faults.cpp)
 target_link_libraries(test_faults PRIVATE camdepth_engine GTest::gtest_main)
 gtest_discover_tests(test_faults DISCOVERY_TIMEOUT 60)
 
-add_executable(test_connections test_connections.cpp ${CMAKE_SOURCE_DIR}/server/connections.cpp)
-target_include_directories(test_connections PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(test_connections PRIVATE GTest::gtest_main Threads::Threads)
+add_executable(test_connections test_connections.cpp)
+target_link_libraries(test_connections PRIVATE camdepth_http GTest::gtest_main)
 gtest_discover_tests(test_connections DISCOVERY_TIMEOUT 60)
 
-add_executable(test_http test_http.cpp ${CMAKE_SOURCE_DIR}/server/http.cpp
-               ${CMAKE_SOURCE_DIR}/server/http_socket.cpp ${CMAKE_SOURCE_DIR}/server/connections.cpp)
-target_include_directories(test_http PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(test_http PRIVATE camdepth_proto camdepth_httplib OpenSSL::SSL
-                      OpenSSL::Crypto GTest::gtest_main Threads::Threads)
+add_executable(test_http test_http.cpp)
+target_link_libraries(test_http PRIVATE camdepth_http GTest::gtest_main)
 gtest_discover_tests(test_http DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 add_executable(test_png test_png.cpp)

@@ -3,12 +3,8 @@
 add_library(camdepth_fuzz_inputs STATIC
   ${CMAKE_SOURCE_DIR}/client/camera_info.cpp
   ${CMAKE_SOURCE_DIR}/server/config.cpp
-  ${CMAKE_SOURCE_DIR}/server/connections.cpp
-  ${CMAKE_SOURCE_DIR}/server/http.cpp
-  ${CMAKE_SOURCE_DIR}/server/http_socket.cpp
   ${CMAKE_SOURCE_DIR}/server/predict_request.cpp)
-target_link_libraries(camdepth_fuzz_inputs PUBLIC camdepth_io camdepth_proto camdepth_httplib
-                      OpenSSL::SSL OpenSSL::Crypto)
+target_link_libraries(camdepth_fuzz_inputs PUBLIC camdepth_http camdepth_io)
 
 set(CAMDEPTH_FUZZERS fuzz_architecture fuzz_camera_info fuzz_config fuzz_http_request
                      fuzz_image_decode fuzz_predict_json fuzz_safetensors)

@@ -75,7 +75,7 @@ std::string exchange(const uint8_t* data, size_t size) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "4000000", 1);
+  camdepth::fuzz::limit_decoded_pixels();
   server::HttpOptions options;
   options.max_body_bytes = 8 << 20;
   options.timeouts.request_s = 5;

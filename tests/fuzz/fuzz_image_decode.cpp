@@ -6,17 +6,8 @@
 #include "io/images.h"
 #include "tests/fuzz/fuzz_util.h"
 
-namespace {
-
-// The daemon's limit (max_pixels), kept small so that no input makes the fuzzer run out of
-// memory; OpenCV itself refuses larger images, as camdepthd sets it to.
-constexpr long long kMaxPixels = 4'000'000;
-
-}  // namespace
-
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
-  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(kMaxPixels).c_str(), 1);
+  camdepth::fuzz::limit_decoded_pixels();
   return 0;
 }
 
@@ -25,11 +16,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   const cv::Size declared = io::declared_size(bytes);
   if (declared.width < 0 || declared.height < 0) fuzz::unexpected("a negative declared size");
-  if (static_cast<long long>(declared.width) * declared.height > kMaxPixels) return 0;
+  if (static_cast<long long>(declared.width) * declared.height > fuzz::kMaxPixels) return 0;
   try {
     const cv::Mat rgb = io::decode_rgb(bytes);
     if (rgb.type() != CV_8UC3 || rgb.empty()) fuzz::unexpected("decoded to something not RGB8");
-    if (static_cast<long long>(rgb.cols) * rgb.rows > kMaxPixels)
+    if (static_cast<long long>(rgb.cols) * rgb.rows > fuzz::kMaxPixels)
       fuzz::unexpected("decoded past the pixel limit");
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::kInvalidArgument)

@@ -6,7 +6,7 @@
 #include "tests/fuzz/predict_input.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "4000000", 1);
+  camdepth::fuzz::limit_decoded_pixels();
   return 0;
 }
 

@@ -10,6 +10,15 @@
 
 namespace camdepth::fuzz {
 
+// The image limit of every fuzzer that decodes (the daemon's max_pixels, kept small so that no
+// input makes the fuzzer run out of memory); OpenCV is held to it too, as camdepthd holds it.
+constexpr long long kMaxPixels = 4'000'000;
+
+inline void limit_decoded_pixels() {
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(kMaxPixels).c_str(), 1);
+}
+
 [[noreturn]] inline void unexpected(const std::string& what) {
   std::fprintf(stderr, "fuzz: not a clean refusal: %s\n", what.c_str());
   std::abort();
