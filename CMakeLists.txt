@@ -44,6 +44,8 @@ endif()
 find_package(OpenCL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)  # camdepth-client --camera-info
+find_package(pugixml REQUIRED)
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
 
@@ -91,7 +93,7 @@ target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
 
 # Image and map files: decoding inputs, encoding outputs (the commands, the daemon, the client).
 find_package(ZLIB REQUIRED)
-add_library(camdepth_io STATIC io/images.cpp io/maps.cpp io/outputs.cpp io/png.cpp)
+add_library(camdepth_io STATIC io/images.cpp io/image_header.cpp io/maps.cpp io/outputs.cpp io/png.cpp)
 target_link_libraries(camdepth_io PUBLIC camdepth_engine opencv_imgcodecs ZLIB::ZLIB)
 
 find_package(PkgConfig REQUIRED)

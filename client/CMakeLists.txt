@@ -2,6 +2,7 @@
 # cpp-httplib) and the camdepth-client command. Installed as a CMake package:
 # find_package(camdepth) + target_link_libraries(app PRIVATE camdepth::client).
 add_library(camdepth_client SHARED client.cpp ${CMAKE_SOURCE_DIR}/io/outputs.cpp
+            ${CMAKE_SOURCE_DIR}/io/image_header.cpp
             ${CMAKE_SOURCE_DIR}/proto/wire.cpp)
 set_target_properties(camdepth_client PROPERTIES
   OUTPUT_NAME camdepth-client VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
@@ -13,8 +14,14 @@ target_link_libraries(camdepth_client PUBLIC opencv_core
                       camdepth_httplib)
 add_library(camdepth::client ALIAS camdepth_client)
 
-add_executable(camdepth-client main.cpp camera_info.cpp)
-target_link_libraries(camdepth-client PRIVATE camdepth_client)
+# The calibration-file reader, apart so that its test and fuzzer link it without the command.
+add_library(camdepth_camera_info STATIC camera_info.cpp)
+target_include_directories(camdepth_camera_info PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(camdepth_camera_info PUBLIC camdepth_client
+                      PRIVATE yaml-cpp pugixml::pugixml nlohmann_json::nlohmann_json)
+
+add_executable(camdepth-client main.cpp)
+target_link_libraries(camdepth-client PRIVATE camdepth_camera_info camdepth_client)
 set_target_properties(camdepth-client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 install(TARGETS camdepth_client EXPORT camdepthTargets

@@ -17,6 +17,7 @@
 
 #include "client/camera_info.h"
 #include "client/client.h"
+#include "io/image_header.h"
 #include "tools/camdepth/args.h"
 
 namespace camdepth::cli {
@@ -64,24 +65,25 @@ int status_exit(const Status& s) { return s.http_status == 0 ? kNoConnection : k
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError(path + ": cannot read the image");
+  if (!in) throw std::runtime_error("cannot read the image");
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
 }
 
-CameraIntrinsics intrinsics(const Args& a) {
+// The camera of the command line: a calibration file's comes with the image size it is for.
+CalibratedCamera camera(const Args& a) {
   if (a.has("camera-info")) {
     if (a.has("f") || a.has("fx") || a.has("cx"))
       throw UsageError("give --camera-info or --f/--cx/--cy, not both");
     try {
-      return read_camera_info(a.get("camera-info")).k;
+      return read_camera_info(a.get("camera-info"));
     } catch (const std::runtime_error& e) {
       throw UsageError(e.what());
     }
   }
   const auto [fx, fy, cx, cy] = a.intrinsics();
-  return {fx, fy, cx, cy};
+  return {{fx, fy, cx, cy}, 0, 0};
 }
 
 // Writes the server's files as they came: no re-encoding.
@@ -118,11 +120,38 @@ class Progress {
   bool tty_;
 };
 
+struct Outcome {
+  int code = 0;
+  std::string line;  // what went wrong, or "" when it went right
+};
+
+// One image: read, its intrinsics checked against the calibration, sent, its outputs written.
+// Runs on the worker threads, so it answers every failure instead of throwing.
+Outcome predict_one(Client& client, const std::string& path, const CalibratedCamera& cam,
+                    PredictOptions options, const std::filesystem::path& out) {
+  std::string bytes;
+  CameraIntrinsics k;
+  try {
+    bytes = read_file(path);
+    const cv::Size size = io::declared_size(bytes);
+    k = intrinsics_for(cam, size.width, size.height);
+  } catch (const std::runtime_error& e) {
+    return {kBadInput, path + ": " + e.what()};
+  }
+  options.request_id = std::filesystem::path(path).filename().string();
+  PredictResult r;
+  const Status s = client.predict_file(bytes, k, options, &r);
+  if (!s.ok()) return {status_exit(s), path + ": " + s.message()};
+  if (!write_outputs(r, out / std::filesystem::path(path).stem()))
+    return {kWriteError, path + ": cannot write the outputs under " + out.string()};
+  return {};
+}
+
 int predict(const Args& a) {
   a.only({"f", "fx", "fy", "cx", "cy", "camera-info", "out", "outputs", "format", "concurrency",
           "deadline-ms", "server", "token-file", "ca-file", "timeout"});
   if (a.positional.empty()) throw UsageError("predict needs at least one IMAGE");
-  const CameraIntrinsics k = intrinsics(a);
+  const CalibratedCamera cam = camera(a);
   const std::filesystem::path out = a.need("out");
   PredictOptions options;
   options.format = a.get("format", "exr");
@@ -149,24 +178,11 @@ int predict(const Args& a) {
   Progress progress(a.positional.size());
   auto work = [&] {
     for (size_t i = next++; i < a.positional.size(); i = next++) {
-      const std::string& path = a.positional[i];
-      PredictResult r;
-      PredictOptions o = options;
-      o.request_id = std::filesystem::path(path).filename().string();
-      const Status s = client->predict_file(read_file(path), k, o, &r);
-      int code = 0;
-      std::string line;
-      if (!s.ok()) {
-        code = status_exit(s);
-        line = path + ": " + s.message();
-      } else if (!write_outputs(r, out / std::filesystem::path(path).stem())) {
-        code = kWriteError;
-        line = path + ": cannot write the outputs under " + out.string();
-      }
+      const Outcome o = predict_one(*client, a.positional[i], cam, options, out);
       int seen = worst.load();
-      while (code > seen && !worst.compare_exchange_weak(seen, code)) {
+      while (o.code > seen && !worst.compare_exchange_weak(seen, o.code)) {
       }
-      progress.done(line);
+      progress.done(o.line);
     }
   };
   std::vector<std::thread> threads;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/camera.h"
+#include "io/image_header.h"
 
 namespace camdepth::io {
 
@@ -12,11 +13,6 @@ namespace camdepth::io {
 // CV_8UC3 RGB. An undecodable image is kInvalidArgument; `what` names it in messages.
 cv::Mat decode_rgb(const std::string& bytes, const std::string& what = "image");
 cv::Mat read_rgb(const std::string& path);  // a missing file is kIo
-
-// The size a PNG or JPEG header declares, read without decoding; {0, 0} when the format is
-// another or the header cannot be read (decoding then decides). Lets a server refuse an image
-// whose declared size is over its limits before allocating it.
-cv::Size declared_size(const std::string& bytes);
 
 // decoded (as cv::imdecode/imread return it, BGR order) to CV_8UC3 RGB.
 cv::Mat to_rgb8(const cv::Mat& decoded, const std::string& what);

@@ -90,6 +90,11 @@ add_executable(test_http test_http.cpp)
 target_link_libraries(test_http PRIVATE camdepth_http GTest::gtest_main)
 gtest_discover_tests(test_http DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+add_executable(test_camera_info test_camera_info.cpp)
+target_link_libraries(test_camera_info PRIVATE camdepth_camera_info GTest::gtest_main)
+target_compile_definitions(test_camera_info PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(test_camera_info DISCOVERY_TIMEOUT 60)
+
 add_executable(test_png test_png.cpp)
 target_link_libraries(test_png PRIVATE camdepth_io GTest::gtest_main)
 gtest_discover_tests(test_png DISCOVERY_TIMEOUT 60)

@@ -27,7 +27,7 @@ rm -rf "$generated"
 mkdir -p "$dir/artifacts" "$dir/logs"
 # Leaks are checked after every input; OpenCV's and PoCL's one-time allocations are not ours.
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
-export LSAN_OPTIONS=suppressions=$root/tools/lsan.supp
+source "$root/tools/asan-env.sh"
 export TMPDIR=${TMPDIR:-/tmp}
 failed=()
 for name in "${names[@]}"; do

@@ -7,8 +7,11 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
+# CI keeps the whole run well under 45 minutes: each phase says when it ended.
+phase_done() { echo "run-tests: $1 done at $((SECONDS / 60)) min $((SECONDS % 60)) s"; }
 tools/install-deps.sh
 tools/check-format.sh
+phase_done "set-up and format check"
 
 # Every part switched on by name: tools/run-main.sh turns tests, benchmarks and training off in
 # the same build tree, and CMake would remember that.
@@ -16,6 +19,7 @@ tools/build.sh build -DCMAKE_BUILD_TYPE=Release -DCAMDEPTH_WERROR=ON -DCAMDEPTH_
   -DCAMDEPTH_BUILD_TESTS=ON -DCAMDEPTH_BUILD_BENCH=ON -DCAMDEPTH_BUILD_TRAINING=ON \
   -DCMAKE_INSTALL_PREFIX=/usr
 (cd build && ctest -j"$(nproc)" --output-on-failure)
+phase_done "Release build and tests"
 
 # The training glue (libtorch) is left out here: what it runs is libtorch's, and its tests take
 # a quarter of this suite; the data pipeline it feeds on is tested here through test_render
@@ -23,9 +27,10 @@ tools/build.sh build -DCMAKE_BUILD_TYPE=Release -DCAMDEPTH_WERROR=ON -DCAMDEPTH_
 tools/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMDEPTH_WERROR=ON \
   -DCAMDEPTH_SANITIZE=ON -DCAMDEPTH_BUILD_TESTS=ON -DCAMDEPTH_BUILD_BENCH=OFF \
   -DCAMDEPTH_BUILD_TRAINING=OFF
-(cd build-asan && LSAN_OPTIONS="suppressions=$root/tools/lsan.supp" ctest -j"$(nproc)" --output-on-failure)
+(source tools/asan-env.sh && cd build-asan && ctest -j"$(nproc)" --output-on-failure)
+phase_done "sanitizer build and tests"
 
-# fuzz_camera_info is left out: OpenCV 4.6's YAML parser loops for ever on some plain-ASCII
-# inputs (tests/fuzz/opencv-hangs/), which no check of ours can rule out; run it by hand.
-tools/fuzz.sh build-fuzz 10 architecture config http_request image_decode predict_json safetensors
+tools/fuzz.sh build-fuzz 10
+phase_done "fuzzers"
 tools/tsan.sh build-tsan
+phase_done "ThreadSanitizer"

@@ -91,19 +91,41 @@ camera_matrix: !!opencv-matrix
             self.assertEqual(code, 0, text)
             with open(os.path.join(out, "sample", "inverse_depth.exr"), "rb") as f:
                 self.assertEqual(exr_info(f.read())[:2], (640, 480))
-        # The others were found by fuzz_camera_info: OpenCV threw from inside the reader, crashed
-        # on a NUL byte, allocated gigabytes for a matrix declared huge, and looped for ever.
+        # A calibration of the camera at twice the image's size is scaled to it: the answer is
+        # the one for the halved intrinsics given by hand. Another size is refused per image.
+        double = self.write("double.yaml", "image_width: 1280\nimage_height: 960\n"
+                            "K: [1000, 0, 639.5, 0, 1000, 479.5, 0, 0, 1]\n")
+        answers = []
+        for name, camera in [("scaled", ["--camera-info", double]),
+                             ("by-hand", ["--f", "500", "--cx", "320", "--cy", "240"])]:
+            out = os.path.join(WORK_DIR, "calib-" + name)
+            code, text = run("predict", SAMPLE, *camera, "--out", out, "--server", self.server)
+            self.assertEqual(code, 0, text)
+            with open(os.path.join(out, "sample", "inverse_depth.exr"), "rb") as f:
+                answers.append(f.read())
+        self.assertEqual(answers[0], answers[1])
+        wide = self.write("wide.yaml", "image_width: 1280\nimage_height: 720\n"
+                          "K: [1000, 0, 639.5, 0, 1000, 359.5, 0, 0, 1]\n")
+        code, text = run("predict", SAMPLE, "--camera-info", wide, "--out", WORK_DIR,
+                         "--server", self.server)
+        self.assertEqual(code, 2, text)
+        self.assertIn("the image is 640x480 but the camera info is for 1280x720", text)
+        # The others were found by fuzz_camera_info when OpenCV parsed these files: it threw from
+        # inside the reader, crashed on a NUL byte, allocated gigabytes for a matrix declared
+        # huge, and looped for ever (twice).
         corpus = os.path.join(SOURCE_DIR, "tests", "fuzz", "corpus", "camera_info")
         for path, message in [(self.write("bad.yaml", "image_width: 640\n"), "camera matrix"),
                               (os.path.join(corpus, "regression-matrix-rows-mismatch.yaml"),
-                               "no 3x3 camera matrix"),
+                               "camera_matrix: declared 4x3, not 3x3"),
                               (self.write("huge.yaml", "camera_matrix: !!opencv-matrix\n"
                                           "  rows: 1000000000\n  cols: 1\n  dt: d\n"
-                                          "  data: [1, 2, 3]\n"), "no 3x3 camera matrix"),
+                                          "  data: [1, 2, 3]\n"), "not 3x3"),
                               (os.path.join(corpus, "regression-hang-not-utf8.yaml"),
                                "not UTF-8 text"),
                               (os.path.join(corpus, "regression-nul-in-xml.xml"), "NUL bytes"),
                               (os.path.join(corpus, "regression-length-error.yaml"),
+                               "not a YAML, XML or JSON"),
+                              (os.path.join(corpus, "regression-opencv-yaml-loop.yaml"),
                                "not a YAML, XML or JSON")]:
             code, text = run("predict", SAMPLE, "--camera-info", path, "--out", WORK_DIR,
                              "--server", self.server)
