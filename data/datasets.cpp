@@ -183,7 +183,8 @@ std::unique_ptr<Dataset> open_tum(const std::string& root) {
     if (!fs::exists(dir / "rgb.txt") || !fs::exists(dir / "depth.txt"))
       fail(ErrorKind::kIo, root + ": needs associations.txt, or rgb.txt and depth.txt");
     const auto rgb = tum_list(dir / "rgb.txt"), depth = tum_list(dir / "depth.txt");
-    for (const auto& [t, f] : rgb) {
+    for (const auto& [stamp, f] : rgb) {
+      const double t = stamp;  // C++17 lambdas cannot capture a structured binding
       const auto best =
           std::min_element(depth.begin(), depth.end(), [&](const auto& x, const auto& y) {
             return std::abs(x.first - t) < std::abs(y.first - t);

@@ -4,11 +4,23 @@ include(GoogleTest)
 add_library(camdepth_testutil STATIC testutil.cpp)
 target_link_libraries(camdepth_testutil PUBLIC camdepth_engine GTest::gtest)
 
+# PoCL compiles each kernel once more for every work-group size it is launched with (the engine
+# launches one row per work-group on the CPU), so the random odd shapes of the kernel tests cost
+# a compile each: Conv2d.WinogradMatchesReference took 75 s from a cold PoCL cache and 6 s
+# without that specialisation. The tests of kernels and networks against their references run
+# PoCL's generic work-group code, which computes the same thing; the tests of the shipped model,
+# the pretrained checks, the libtorch parity and the daemon run the specialised code users get.
+set(CAMDEPTH_GENERIC_WORK_GROUPS POCL_WORK_GROUP_SPECIALIZATION=0)
 foreach(t ops camconv network model_file architecture geometry device pretrained)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE camdepth_testutil GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  if(t STREQUAL "pretrained")
+    gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  else()
+    gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
+                         ENVIRONMENT ${CAMDEPTH_GENERIC_WORK_GROUPS})
+  endif()
 endforeach()
 target_link_libraries(test_pretrained PRIVATE opencv_imgcodecs)
 
@@ -39,7 +51,8 @@ if(TARGET camdepth_train AND NOT CAMDEPTH_SANITIZE)
            COMMAND ${CMAKE_COMMAND} -DBIN_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/experiments
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/experiments_test.cmake)
-  set_tests_properties(experiments_tiny PROPERTIES TIMEOUT 1200)
+  set_tests_properties(experiments_tiny PROPERTIES TIMEOUT 1200
+                       ENVIRONMENT ${CAMDEPTH_GENERIC_WORK_GROUPS})
 endif()
 
 # The command itself, as a user runs it.

@@ -9,6 +9,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 # CI keeps the whole run well under 45 minutes: each phase says when it ended.
 phase_done() { echo "run-tests: $1 done at $((SECONDS / 60)) min $((SECONDS % 60)) s"; }
+# One PoCL cache for every tree: the kernels are the same source with the same options in each,
+# so only the first tree's tests compile them (left unset, each tree's tests would compile them
+# into their own kernel-cache folder, several minutes each).
+export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$root/build-pocl-cache}
+mkdir -p "$POCL_CACHE_DIR"
 tools/install-deps.sh
 tools/check-format.sh
 phase_done "set-up and format check"
