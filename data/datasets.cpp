@@ -231,8 +231,9 @@ class PanoramaDataset : public Dataset {
     std::mt19937_64 rng(seq);
     const Camera c = sample_camera(cams_, rng);
     std::uniform_real_distribution<double> yaw(-M_PI, M_PI), pitch(-0.3, 0.3);
+    const double view_pitch = pitch(rng), view_yaw = yaw(rng);  // a fixed order of draws
     const render::PerspectiveSample v =
-        render::sample_perspective(pano, c.size.width, c.size.height, c.k, yaw(rng), pitch(rng), 0);
+        render::sample_perspective(pano, c.size.width, c.size.height, c.k, view_yaw, view_pitch, 0);
     Sample s;
     s.rgb = v.rgb;
     s.depth = v.depth;

@@ -180,8 +180,20 @@ TEST(Scheduler, AdmissionBoundsTheRequestsInFlight) {
   EXPECT_THROW(s->submit(image(64, 48, 1), {50, 50, 32, 24}, in_seconds(60)), NotAccepting);
 }
 
+// GCC names the sanitizer in a macro, clang answers __has_feature (which GCC 12 lacks, so the
+// two cannot share one #if).
+#if defined(__has_feature)
+#define CAMDEPTH_HAS_FEATURE(name) __has_feature(name)
+#else
+#define CAMDEPTH_HAS_FEATURE(name) 0
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || \
+    CAMDEPTH_HAS_FEATURE(address_sanitizer) || CAMDEPTH_HAS_FEATURE(thread_sanitizer)
+#define CAMDEPTH_SANITIZER_HEAP 1
+#endif
+
 TEST(Scheduler, AnIdleServiceHandsFreedHeapBack) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef CAMDEPTH_SANITIZER_HEAP
   GTEST_SKIP() << "the sanitizer's allocator keeps its own heap";
 #else
   mallopt(M_MMAP_THRESHOLD, 64 << 20);  // as camdepthd: big blocks come from the heap

@@ -28,8 +28,10 @@ phase_done "Release build and tests"
 
 # The training glue (libtorch) is left out here: what it runs is libtorch's, and its tests take
 # a quarter of this suite; the data pipeline it feeds on is tested here through test_render
-# and test_data.
-tools/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMDEPTH_WERROR=ON \
+# and test_data. Clang compiles this tree in half the time GCC takes with the sanitizers on
+# (and the Release tree stays GCC's, so both compilers' warnings are errors).
+tools/build.sh build-asan -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCAMDEPTH_WERROR=ON \
   -DCAMDEPTH_SANITIZE=ON -DCAMDEPTH_BUILD_TESTS=ON -DCAMDEPTH_BUILD_BENCH=OFF \
   -DCAMDEPTH_BUILD_TRAINING=OFF
 (source tools/asan-env.sh && cd build-asan && ctest -j"$(nproc)" --output-on-failure)

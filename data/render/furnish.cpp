@@ -216,9 +216,10 @@ class Planner {
     scene_.openings.push_back({{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
                                {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}});
     const double sun = uniform(rng_, 6, 25);
-    scene_.lights.push_back({centre - wall.inward * uniform(rng_, 1.0, 2.5) +
-                                 Vec3{0, p.height * uniform(rng_, 0.8, 1.6), 0},
-                             Vec3{1.0, 0.97, 0.92} * sun});
+    const double up = uniform(rng_, 0.8, 1.6);  // one draw per statement: a fixed order
+    const double outside = uniform(rng_, 1.0, 2.5);
+    scene_.lights.push_back(
+        {centre - wall.inward * outside + Vec3{0, p.height * up, 0}, Vec3{1.0, 0.97, 0.92} * sun});
   }
 
   // Pieces side by side along a wall, as kitchens and living rooms are lined; a wall is
@@ -260,8 +261,9 @@ class Planner {
       const int i = pick_piece(Role::kTable);
       if (i < 0) break;
       const FurniturePiece& p = catalog_.pieces()[size_t(i)];
+      const int quarter_turns = pick(rng_, 4);
       const double yaw =
-          pick(rng_, 4) * M_PI / 2 + (chance(rng_, 0.2) ? uniform(rng_, -0.4, 0.4) : 0);
+          quarter_turns * M_PI / 2 + (chance(rng_, 0.2) ? uniform(rng_, -0.4, 0.4) : 0);
       const Vec3 position{uniform(rng_, r.lo.x + 0.6, r.hi.x - 0.6), 0,
                           uniform(rng_, r.lo.z + 0.6, r.hi.z - 0.6)};
       if (place(size_t(i), position, yaw, 0.0) < 0) continue;
@@ -272,10 +274,10 @@ class Planner {
     for (int k = 0; k < loose; ++k) {
       const int i = pick_piece(Role::kFloor);
       if (i < 0) break;
-      place(
-          size_t(i),
-          {uniform(rng_, r.lo.x + 0.4, r.hi.x - 0.4), 0, uniform(rng_, r.lo.z + 0.4, r.hi.z - 0.4)},
-          uniform(rng_, -M_PI, M_PI), 0.0);
+      const double yaw = uniform(rng_, -M_PI, M_PI);
+      const Vec3 position{uniform(rng_, r.lo.x + 0.4, r.hi.x - 0.4), 0,
+                          uniform(rng_, r.lo.z + 0.4, r.hi.z - 0.4)};
+      place(size_t(i), position, yaw, 0.0);
     }
   }
 
@@ -312,8 +314,9 @@ class Planner {
         if (room_x < 0 || room_z < 0) continue;
         const double lx = uniform(rng_, -room_x, room_x), lz = uniform(rng_, -room_z, room_z);
         const Vec3 position = host.position + Vec3{cy * lx + sy * lz, top, -sy * lx + cy * lz};
-        place(size_t(i), position, host.yaw + pick(rng_, 4) * M_PI / 2 + uniform(rng_, -0.3, 0.3),
-              0.0, int(h));
+        const int quarter_turns = pick(rng_, 4);
+        const double yaw = host.yaw + quarter_turns * M_PI / 2 + uniform(rng_, -0.3, 0.3);
+        place(size_t(i), position, yaw, 0.0, int(h));
       }
     }
   }

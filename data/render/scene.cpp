@@ -69,7 +69,11 @@ Material random_material(Rng& r, int kind) {
       m.shininess = uniform(r, 10, 80);
   }
   m.base = hsv(h, s, v);
-  m.second = hsv(std::fmod(h + uniform(r, -20, 20) + 360, 360), s, v * uniform(r, 0.55, 0.85));
+  // One draw per statement throughout: the order of draws within an expression is up to the
+  // compiler, and a seed must give the same scene whichever compiled it.
+  const double darker = uniform(r, 0.55, 0.85);
+  const double hue_shift = uniform(r, -20, 20);
+  m.second = hsv(std::fmod(h + hue_shift + 360, 360), s, v * darker);
   m.scale = uniform(r, 0.1, 0.8);
   return m;
 }
@@ -141,8 +145,10 @@ void add_shelf(Scene& s, Rng& r, double x, double z, double yaw, int mat) {
     const int b = pick(r, boards);
     const double bh = uniform(r, 0.1, std::min(0.3, (h - 2 * t) / boards - 0.03)) / 2;
     const double bw = uniform(r, 0.05, 0.25) / 2;
-    add_box(s, local(uniform(r, -w + 0.1, w - 0.1), 2 * t + b * (h - 2 * t) / boards + bh, 0),
-            {bw, bh, d * 0.8}, yaw, add_material(s, random_material(r, 3)));
+    const int item_material = add_material(s, random_material(r, 3));
+    const double along = uniform(r, -w + 0.1, w - 0.1);
+    add_box(s, local(along, 2 * t + b * (h - 2 * t) / boards + bh, 0), {bw, bh, d * 0.8}, yaw,
+            item_material);
   }
 }
 

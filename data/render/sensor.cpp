@@ -60,7 +60,8 @@ cv::Mat apply_sensor(const cv::Mat& radiance, const SensorEffects& e, std::mt199
   for (auto it = img.begin<cv::Vec3f>(); it != img.end<cv::Vec3f>(); ++it)
     for (int c = 0; c < 3; ++c) {
       const float s = (*it)[c];
-      (*it)[c] = s + float(e.read_noise) * g(rng) + float(e.shot_noise * std::sqrt(s)) * g(rng);
+      const float read = g(rng), shot = g(rng);  // two statements' worth: a fixed order
+      (*it)[c] = s + float(e.read_noise) * read + float(e.shot_noise * std::sqrt(s)) * shot;
     }
   cv::Mat out;
   img.convertTo(out, CV_8UC3, 255.0);
