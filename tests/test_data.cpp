@@ -11,6 +11,7 @@
 
 #include "data/augment.h"
 #include "data/generic.h"
+#include "data/render/catalog.h"
 #include "data/render/raytrace.h"
 #include "data/synth.h"
 #include "engine/error.h"
@@ -57,6 +58,38 @@ TEST(Renderer, IsDeterministicAndGivesValidMaps) {
     }
   // Another scene looks different.
   EXPECT_GT(cv::norm(render_sample(8, 0, camera(64, 48, 50), o).sample.depth, a.sample.depth), 1.0);
+}
+
+// The colours exactly and the depth to 0.1 mm, in one number.
+uint64_t fingerprint(const SynthView& v) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  auto mix = [&h](uint64_t byte) { h = (h ^ byte) * 1099511628211ull; };
+  for (auto it = v.sample.rgb.begin<cv::Vec3b>(); it != v.sample.rgb.end<cv::Vec3b>(); ++it)
+    for (int c = 0; c < 3; ++c) mix((*it)[c]);
+  for (auto it = v.sample.depth.begin<float>(); it != v.sample.depth.end<float>(); ++it) {
+    const auto tenth_mm = uint32_t(std::lround(std::max(0.f, *it) * 1e4f));
+    for (int b = 0; b < 4; ++b) mix((tenth_mm >> (8 * b)) & 0xff);
+  }
+  return h;
+}
+
+// A seed is a data set: the same images whichever compiler built the renderer (CI builds the
+// Release tree with GCC and the sanitizer tree with clang, which order the operands of an
+// expression differently, so two random draws in one expression would make other rooms).
+// A deliberate change to the renderer updates these numbers.
+TEST(Renderer, ASeedRendersTheSameImagesWhicheverCompilerBuiltIt) {
+  SynthOptions o;  // sensor effects on: noise, blur, JPEG
+  o.close_views = 0.5;
+  const Camera cam{{40, 30}, {30, 31, 19.5, 15.5}};
+  EXPECT_EQ(fingerprint(render_sample(424242, 0, cam, o)), 17232159500062526138u);
+  EXPECT_EQ(fingerprint(render_sample(424243, 1, cam, o)), 6412787626933707424u);
+  EXPECT_EQ(fingerprint(render_panorama_sample(5, 0, cam, 64, o)), 12471904461558449000u);
+  if (!render::FurnitureCatalog::installed()) {
+    GTEST_SKIP() << "sweethome3d-furniture is not installed: furnished rooms not checked";
+  }
+  o.furnished = 1;
+  EXPECT_EQ(fingerprint(render_sample(99000299, 0, cam, o)), 6696318747546808330u);  // a window
+  EXPECT_EQ(fingerprint(render_sample(99000301, 1, cam, o)), 5613917024827517577u);
 }
 
 TEST(Renderer, SameViewpointThroughDifferentCamerasAgrees) {
