@@ -6,7 +6,9 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=$1
-cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMDEPTH_WERROR=ON \
+# Clang, as for the ASan tree: it compiles instrumented code in about half the time GCC takes.
+cmake -S "$root" -B "$dir" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCAMDEPTH_WERROR=ON \
   -DCAMDEPTH_TSAN=ON -DCAMDEPTH_BUILD_TESTS=ON -DCAMDEPTH_BUILD_BENCH=OFF \
   -DCAMDEPTH_BUILD_TRAINING=OFF >/dev/null
 cmake --build "$dir" -j"$(nproc)" --target test_scheduler test_connections test_http camdepthd \
