@@ -78,6 +78,72 @@ void first_of(const Keys& keys, Lookup lookup, Read read) {
     if (lookup(key)) return read(key);
 }
 
+// The reading of a tree of maps, lists and scalars (YAML and JSON alike) through Tree's
+// has, child, is_map, scalar and items.
+template <typename Tree>
+Reading read_tree(const typename Tree::Node& root) {
+  auto optional_scalar = [](const typename Tree::Node& m, const std::string& key) {
+    return Tree::has(m, key) ? std::optional<std::string>(Tree::scalar(Tree::child(m, key), key))
+                             : std::nullopt;
+  };
+  auto at_top = [&](const char* key) { return Tree::has(root, key); };
+  Reading r;
+  first_of(kMatrixKeys, at_top, [&](const std::string& key) {
+    const auto& m = Tree::child(root, key);
+    if (Tree::is_map(m)) {
+      check_shape(key, optional_scalar(m, "rows"), optional_scalar(m, "cols"));
+      if (!Tree::has(m, "data")) throw BadValue(key + ": no data");
+      r.matrix = nine_values(key + ".data", Tree::items(Tree::child(m, "data"), key + ".data"));
+    } else {
+      r.matrix = nine_values(key, Tree::items(m, key));
+    }
+  });
+  first_of(kWidthKeys, at_top, [&](const std::string& key) {
+    r.width = image_side(key, Tree::scalar(Tree::child(root, key), key));
+  });
+  first_of(kHeightKeys, at_top, [&](const std::string& key) {
+    r.height = image_side(key, Tree::scalar(Tree::child(root, key), key));
+  });
+  return r;
+}
+
+struct YamlTree {
+  using Node = YAML::Node;
+  static bool has(const Node& n, const std::string& key) { return bool(n[key]); }
+  static Node child(const Node& n, const std::string& key) { return n[key]; }
+  static bool is_map(const Node& n) { return n.IsMap(); }
+  static std::string scalar(const Node& n, const std::string& key) {
+    if (!n.IsScalar()) throw BadValue(key + ": not a single value");
+    return n.Scalar();
+  }
+  // Only a list of nine is read item by item: a wrong count is refused by its size.
+  static std::vector<std::string> items(const Node& n, const std::string& key) {
+    if (!n.IsSequence()) throw BadValue(key + ": not a list of values");
+    if (n.size() != 9) return std::vector<std::string>(n.size());
+    std::vector<std::string> out;
+    for (const Node& e : n) out.push_back(scalar(e, key));
+    return out;
+  }
+};
+
+struct JsonTree {
+  using Node = nlohmann::json;
+  static bool has(const Node& n, const std::string& key) { return n.contains(key); }
+  static const Node& child(const Node& n, const std::string& key) { return n.at(key); }
+  static bool is_map(const Node& n) { return n.is_object(); }
+  static std::string scalar(const Node& n, const std::string& key) {
+    if (!n.is_number()) throw BadValue(key + ": not a number");
+    return n.dump();
+  }
+  static std::vector<std::string> items(const Node& n, const std::string& key) {
+    if (!n.is_array()) throw BadValue(key + ": not an array of numbers");
+    std::vector<std::string> out(n.size());
+    if (n.size() == 9)
+      for (size_t i = 0; i < 9; ++i) out[i] = scalar(n[i], key);
+    return out;
+  }
+};
+
 // ROS camera_info YAML (camera_calibration_parsers' files, CameraInfo messages) and OpenCV's
 // YAML, read by yaml-cpp, the reader ROS itself uses for these files.
 Reading read_yaml(std::string text) {
@@ -85,80 +151,14 @@ Reading read_yaml(std::string text) {
   if (text.rfind("%YAML:", 0) == 0) text.erase(0, text.find('\n'));
   const YAML::Node root = YAML::Load(text);
   if (!root.IsMap()) throw BadValue("the top level is not a map of keys");
-  auto scalar = [](const YAML::Node& n, const std::string& key) {
-    if (!n.IsScalar()) throw BadValue(key + ": not a single value");
-    return n.Scalar();
-  };
-  auto items = [&](const YAML::Node& n, const std::string& key) {
-    if (!n.IsSequence()) throw BadValue(key + ": not a list of values");
-    if (n.size() != 9) return std::vector<std::string>(n.size());
-    std::vector<std::string> out;
-    for (const YAML::Node& e : n) out.push_back(scalar(e, key));
-    return out;
-  };
-  Reading r;
-  auto optional_scalar = [&](const YAML::Node& n, const std::string& key) {
-    return n[key] ? std::optional<std::string>(scalar(n[key], key)) : std::nullopt;
-  };
-  first_of(
-      kMatrixKeys, [&](const char* k) { return bool(root[k]); },
-      [&](const std::string& key) {
-        const YAML::Node m = root[key];
-        if (m.IsMap()) {
-          check_shape(key, optional_scalar(m, "rows"), optional_scalar(m, "cols"));
-          if (!m["data"]) throw BadValue(key + ": no data");
-          r.matrix = nine_values(key + ".data", items(m["data"], key + ".data"));
-        } else {
-          r.matrix = nine_values(key, items(m, key));
-        }
-      });
-  first_of(
-      kWidthKeys, [&](const char* k) { return bool(root[k]); },
-      [&](const std::string& key) { r.width = image_side(key, scalar(root[key], key)); });
-  first_of(
-      kHeightKeys, [&](const char* k) { return bool(root[k]); },
-      [&](const std::string& key) { r.height = image_side(key, scalar(root[key], key)); });
-  return r;
+  return read_tree<YamlTree>(root);
 }
 
 // OpenCV's JSON: {"camera_matrix": {"type_id": "opencv-matrix", "rows": 3, ..., "data": [...]}}.
 Reading read_json(const std::string& text) {
   const nlohmann::json root = nlohmann::json::parse(text);
   if (!root.is_object()) throw BadValue("the top level is not an object");
-  auto scalar = [](const nlohmann::json& v, const std::string& key) {
-    if (!v.is_number()) throw BadValue(key + ": not a number");
-    return v.dump();
-  };
-  auto items = [&](const nlohmann::json& v, const std::string& key) {
-    if (!v.is_array()) throw BadValue(key + ": not an array of numbers");
-    std::vector<std::string> out(v.size());
-    if (v.size() == 9)
-      for (size_t i = 0; i < 9; ++i) out[i] = scalar(v[i], key);
-    return out;
-  };
-  auto optional_scalar = [&](const nlohmann::json& m, const std::string& key) {
-    return m.contains(key) ? std::optional<std::string>(scalar(m[key], key)) : std::nullopt;
-  };
-  Reading r;
-  first_of(
-      kMatrixKeys, [&](const char* k) { return root.contains(k); },
-      [&](const std::string& key) {
-        const nlohmann::json& m = root[key];
-        if (m.is_object()) {
-          check_shape(key, optional_scalar(m, "rows"), optional_scalar(m, "cols"));
-          if (!m.contains("data")) throw BadValue(key + ": no data");
-          r.matrix = nine_values(key + ".data", items(m["data"], key + ".data"));
-        } else {
-          r.matrix = nine_values(key, items(m, key));
-        }
-      });
-  first_of(
-      kWidthKeys, [&](const char* k) { return root.contains(k); },
-      [&](const std::string& key) { r.width = image_side(key, scalar(root[key], key)); });
-  first_of(
-      kHeightKeys, [&](const char* k) { return root.contains(k); },
-      [&](const std::string& key) { r.height = image_side(key, scalar(root[key], key)); });
-  return r;
+  return read_tree<JsonTree>(root);
 }
 
 // OpenCV's XML: <opencv_storage><cameraMatrix type_id="opencv-matrix"><rows>3</rows>...

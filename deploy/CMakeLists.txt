@@ -2,13 +2,23 @@
 set(CAMDEPTH_CONFIG_DIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/camdepth)
 set(CAMDEPTH_INSTALLED_MODEL ${CMAKE_INSTALL_FULL_DATADIR}/camdepth/models/${CAMDEPTH_SHIPPED_MODEL_FILE})
 configure_file(camdepthd.service.in ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.service @ONLY)
-configure_file(camdepthd.conf.in ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.conf @ONLY)
+# The example config is what camdepthd prints for the installed paths: every key with its
+# help and default, from the one table of keys (server/config.cpp). (Leak checking off: an ASan
+# tree runs this too, and LeakSanitizer's exit-time scan is not what this step is for.)
+set(CAMDEPTH_CONF ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.conf)
+add_custom_command(
+  OUTPUT ${CAMDEPTH_CONF}
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0 $<TARGET_FILE:camdepthd>
+          --model ${CAMDEPTH_INSTALLED_MODEL} --cache-dir /var/cache/camdepth --print-config
+          > ${CAMDEPTH_CONF}
+  DEPENDS camdepthd)
+add_custom_target(camdepthd_conf ALL DEPENDS ${CAMDEPTH_CONF})
 
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.service
         DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
 install(FILES camdepth.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d
         RENAME camdepth.conf)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.conf DESTINATION ${CAMDEPTH_CONFIG_DIR})
+install(FILES ${CAMDEPTH_CONF} DESTINATION ${CAMDEPTH_CONFIG_DIR})
 install(FILES ${CAMDEPTH_SHIPPED_MODEL} ${CMAKE_SOURCE_DIR}/models/README.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/camdepth/models)
 install(FILES ${CMAKE_SOURCE_DIR}/proto/openapi.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/camdepth)

@@ -13,7 +13,7 @@ struct Intrinsics {
 };
 
 struct Limits {
-  int64_t max_pixels = 40'000'000;  // per input image
+  int64_t max_pixels = 25'000'000;  // per input image: a 24-megapixel photograph
   int max_side = 16384;
   // The principal point may lie outside the image (crops), but not absurdly far: within
   // [-k*W, (1+k)*W] with this k.

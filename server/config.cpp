@@ -45,39 +45,196 @@ std::vector<std::string> split_list(const std::string& v) {
   return items;
 }
 
+// Keys of each kind: where the value lives, and its range.
+template <typename T>
+ConfigKey integer_key(std::string name, T Config::*field, long long lo, long long hi,
+                      std::string help, std::string section = "") {
+  ConfigKey k;
+  k.name = std::move(name);
+  k.section = std::move(section);
+  k.help = std::move(help);
+  k.values = "N";
+  k.range = std::to_string(lo) + ".." + std::to_string(hi);
+  const std::string key = k.name;
+  k.set = [=](Config& c, const std::string& v) {
+    c.*field = static_cast<T>(integer(key, v, lo, hi));
+  };
+  k.get = [=](const Config& c) { return std::to_string(c.*field); };
+  return k;
+}
+
+ConfigKey text_key(std::string name, std::string Config::*field, std::string values,
+                   std::string help, std::string section = "") {
+  ConfigKey k;
+  k.name = std::move(name);
+  k.section = std::move(section);
+  k.help = std::move(help);
+  k.values = std::move(values);
+  k.set = [=](Config& c, const std::string& v) { c.*field = v; };
+  k.get = [=](const Config& c) { return c.*field; };
+  return k;
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : ",") + item;
+  return out;
+}
+
+std::vector<ConfigKey> make_keys() {
+  std::vector<ConfigKey> keys;
+  ConfigKey listen;
+  listen.name = "listen";
+  listen.section = "Where it listens, what it runs, who may call it.";
+  listen.help =
+      "address and port; 127.0.0.1 serves this machine only, 0.0.0.0 every interface (then set "
+      "token_file); port 0 picks a free port and logs it";
+  listen.values = "HOST:PORT";
+  listen.set = set_listen;
+  listen.get = [](const Config& c) {
+    const bool v6 = c.listen_host.find(':') != std::string::npos;
+    return (v6 ? "[" + c.listen_host + "]" : c.listen_host) + ":" + std::to_string(c.listen_port);
+  };
+  keys.push_back(listen);
+  keys.push_back(text_key("model", &Config::model, "FILE",
+                          "the model file (safetensors); empty: the shipped model"));
+  ConfigKey devices;
+  devices.name = "devices";
+  devices.former_name = "device";
+  devices.help =
+      "OpenCL devices, comma-separated, one worker each: an index from `camdepth devices`, a "
+      "substring of a device name, or empty for the best device (a GPU before the CPU)";
+  devices.values = "D[,D...]";
+  devices.set = [](Config& c, const std::string& v) { c.devices = split_list(v); };
+  devices.get = [](const Config& c) { return join(c.devices); };
+  keys.push_back(devices);
+  keys.push_back(text_key("cache_dir", &Config::cache_dir, "DIR",
+                          "compiled OpenCL kernels between runs; empty: $XDG_CACHE_HOME/camdepth "
+                          "or ~/.cache/camdepth"));
+  keys.push_back(text_key("token_file", &Config::token_file, "FILE",
+                          "its first line is the bearer token every endpoint but the health "
+                          "probes and /metrics needs; empty: no authentication"));
+  keys.push_back(text_key("tls_certificate", &Config::tls_certificate, "PEM_FILE",
+                          "HTTPS (TLS 1.2 and newer) with this certificate chain and tls_key; "
+                          "empty: plain HTTP"));
+  keys.push_back(text_key("tls_key", &Config::tls_key, "PEM_FILE",
+                          "the private key of tls_certificate: both or neither"));
+  keys.push_back(integer_key("longest_side", &Config::longest_side, 0, 16384,
+                             "the side images are resized to before the network; 0: the model's "
+                             "default (320 for the shipped model)"));
+  keys.push_back(integer_key("max_body_bytes", &Config::max_body_bytes, 1024, 1ll << 34,
+                             "the largest request body; larger ones get 413",
+                             "Limits of a request: over them it gets 413."));
+  keys.push_back(integer_key("max_pixels", &Config::max_pixels, 1, 1ll << 31,
+                             "the most pixels an input image may declare"));
+  keys.push_back(integer_key("max_side", &Config::max_side, 1, 1 << 20,
+                             "the longest side an input image may declare"));
+  keys.push_back(integer_key(
+      "queue_depth", &Config::queue_depth, 1, 100000,
+      "requests waiting for a worker before new ones get 503 with Retry-After",
+      "Queue and batches. About 15 MB per request in flight at 640x480 with the default outputs."));
+  keys.push_back(integer_key("max_batch", &Config::max_batch, 1, 64,
+                             "requests of one network size run as one batch of at most this"));
+  keys.push_back(integer_key("batch_wait_ms", &Config::batch_wait_ms, 0, 10000,
+                             "how long a worker waits for a batch to fill"));
+  keys.push_back(integer_key("max_in_flight", &Config::max_in_flight, 1, 1024,
+                             "requests decoding, queued, running or encoding at once (at least "
+                             "max_batch); the others wait within their deadline, holding only "
+                             "their upload"));
+  keys.push_back(integer_key("deadline_ms", &Config::deadline_ms, 1, 3600000,
+                             "a request not answered within this gets 504; the X-Deadline-Ms "
+                             "header may lower it"));
+  keys.push_back(integer_key("retry_after_s", &Config::retry_after_s, 1, 3600,
+                             "the Retry-After of 503 and 429 responses"));
+  keys.push_back(integer_key("png_level", &Config::png_level, -1, 9,
+                             "the zlib level of 16-bit PNG maps: 0 stores them (about 1 ms a map "
+                             "instead of 6-18 ms, 1.4 times larger), -1 uses OpenCV's writer",
+                             "What the answers look like."));
+  ConfigKey connections =
+      integer_key("max_connections", &Config::max_connections, 1, 100000,
+                  "connections open at once; beyond it a new one gets 503 and is closed",
+                  "What HTTP clients may hold.");
+  connections.former_name = "http_threads";
+  keys.push_back(connections);
+  keys.push_back(integer_key("max_connections_per_client", &Config::max_connections_per_client, 0,
+                             100000, "connections open at once from one address; 0: no limit"));
+  keys.push_back(integer_key("max_request_rate_per_client", &Config::max_request_rate_per_client, 0,
+                             1000000,
+                             "requests a second from one address (bursts of as many), beyond "
+                             "which 429; the health probes are exempt; 0: no limit"));
+  keys.push_back(integer_key("request_timeout_s", &Config::request_timeout_s, 1, 86400,
+                             "a request must arrive whole, headers and body, within this of its "
+                             "first byte, or 408"));
+  keys.push_back(integer_key("idle_timeout_s", &Config::idle_timeout_s, 1, 86400,
+                             "a keep-alive connection is closed after this without a request"));
+  keys.push_back(integer_key("max_header_bytes", &Config::max_header_bytes, 1024, 1 << 24,
+                             "the most bytes of request headers"));
+  keys.push_back(integer_key("max_upload_bytes", &Config::max_upload_bytes, 1024, 1ll << 40,
+                             "request bodies being received or held, in all; beyond it a "
+                             "request waits for room within its request_timeout_s, then 503"));
+  return keys;
+}
+
+const ConfigKey* find_key(const std::string& name) {
+  for (const ConfigKey& k : config_keys())
+    if (name == k.name || (!k.former_name.empty() && name == k.former_name)) return &k;
+  return nullptr;
+}
+
+// text wrapped at 96 columns, each line starting with prefix and a space.
+std::string wrap(const std::string& text, const std::string& prefix) {
+  std::string out, line = prefix;
+  std::stringstream words(text);
+  for (std::string w; words >> w;) {
+    if (line.size() + 1 + w.size() > 96 && line.size() > prefix.size()) {
+      out += line + "\n";
+      line = prefix;
+    }
+    line += " " + w;
+  }
+  return out + line + "\n";
+}
+
 }  // namespace
 
+const std::vector<ConfigKey>& config_keys() {
+  static const std::vector<ConfigKey> keys = make_keys();
+  return keys;
+}
+
 void set_key(Config& c, const std::string& key, const std::string& v) {
-  if (key == "listen") return set_listen(c, v);
-  if (key == "model") return void(c.model = v);
-  if (key == "devices" || key == "device") return void(c.devices = split_list(v));
-  if (key == "cache_dir") return void(c.cache_dir = v);
-  if (key == "token_file") return void(c.token_file = v);
-  if (key == "tls_certificate") return void(c.tls_certificate = v);
-  if (key == "tls_key") return void(c.tls_key = v);
-  if (key == "longest_side") return void(c.longest_side = int(integer(key, v, 0, 16384)));
-  if (key == "max_body_bytes") return void(c.max_body_bytes = integer(key, v, 1024, 1ll << 34));
-  if (key == "max_pixels") return void(c.max_pixels = integer(key, v, 1, 1ll << 31));
-  if (key == "max_side") return void(c.max_side = int(integer(key, v, 1, 1 << 20)));
-  if (key == "queue_depth") return void(c.queue_depth = int(integer(key, v, 1, 100000)));
-  if (key == "max_batch") return void(c.max_batch = int(integer(key, v, 1, 64)));
-  if (key == "max_in_flight") return void(c.max_in_flight = int(integer(key, v, 1, 1024)));
-  if (key == "batch_wait_ms") return void(c.batch_wait_ms = int(integer(key, v, 0, 10000)));
-  if (key == "deadline_ms") return void(c.deadline_ms = int(integer(key, v, 1, 3600000)));
-  if (key == "max_connections" || key == "http_threads")
-    return void(c.max_connections = int(integer(key, v, 1, 100000)));
-  if (key == "max_connections_per_client")
-    return void(c.max_connections_per_client = int(integer(key, v, 0, 100000)));
-  if (key == "max_request_rate_per_client")
-    return void(c.max_request_rate_per_client = int(integer(key, v, 0, 1000000)));
-  if (key == "max_upload_bytes") return void(c.max_upload_bytes = integer(key, v, 1024, 1ll << 40));
-  if (key == "max_header_bytes")
-    return void(c.max_header_bytes = int(integer(key, v, 1024, 1 << 24)));
-  if (key == "request_timeout_s") return void(c.request_timeout_s = int(integer(key, v, 1, 86400)));
-  if (key == "idle_timeout_s") return void(c.idle_timeout_s = int(integer(key, v, 1, 86400)));
-  if (key == "png_level") return void(c.png_level = int(integer(key, v, -1, 9)));
-  if (key == "retry_after_s") return void(c.retry_after_s = int(integer(key, v, 1, 3600)));
-  throw std::runtime_error("unknown key '" + key + "'");
+  const ConfigKey* k = find_key(key);
+  if (!k) throw std::runtime_error("unknown key '" + key + "'");
+  k->set(c, v);
+}
+
+std::string config_file_text(const Config& c) {
+  std::string out =
+      "# camdepthd configuration: one `key = value` per line; `#` starts a comment. Every key "
+      "is\n# also a command-line flag (--queue-depth 32 sets queue_depth) and flags win over "
+      "this file.\n# Check a file with: camdepthd --config FILE --check-config\n";
+  for (const ConfigKey& k : config_keys()) {
+    if (!k.section.empty()) out += "\n" + wrap(k.section, "#");
+    std::string help = k.help + " (" + (k.range.empty() ? k.values : k.range) + ").";
+    help[0] = char(std::toupper(static_cast<unsigned char>(help[0])));
+    const std::string value = k.get(c);
+    out += "\n" + wrap(help, "#") + k.name + (value.empty() ? " =" : " = " + value) + "\n";
+  }
+  return out;
+}
+
+std::string config_flags_help() {
+  const Config defaults;
+  std::string out;
+  for (const ConfigKey& k : config_keys()) {
+    std::string flag = "--" + k.name;
+    for (char& ch : flag)
+      if (ch == '_') ch = '-';
+    const std::string value = k.get(defaults);
+    out += "  " + flag + " " + k.values + "  (" + (k.range.empty() ? "" : k.range + ", ") +
+           "default " + (value.empty() ? "empty" : value) + ")\n" + wrap(k.help, "     ");
+  }
+  return out;
 }
 
 Config parse_config(const std::string& text, const std::string& source, Config c) {
@@ -137,6 +294,38 @@ void check_config(const Config& c) {
     throw std::runtime_error("max_body_bytes (" + std::to_string(c.max_body_bytes) +
                              ") is larger than max_upload_bytes (" +
                              std::to_string(c.max_upload_bytes) + "): no such body could fit");
+}
+
+Limits image_limits(const Config& c) {
+  Limits l;
+  l.max_pixels = c.max_pixels;
+  l.max_side = c.max_side;
+  return l;
+}
+
+SchedulerOptions scheduler_options(const Config& c) {
+  SchedulerOptions o;
+  o.queue_depth = c.queue_depth;
+  o.max_batch = c.max_batch;
+  o.max_in_flight = c.max_in_flight;
+  o.batch_wait = std::chrono::milliseconds(c.batch_wait_ms);
+  return o;
+}
+
+HttpOptions http_options(const Config& c) {
+  HttpOptions o;
+  o.max_body_bytes = c.max_body_bytes;
+  o.limits.max_upload_bytes = c.max_upload_bytes;
+  o.limits.max_connections = c.max_connections;
+  o.limits.max_per_client = c.max_connections_per_client;
+  o.limits.max_request_rate_per_client = c.max_request_rate_per_client;
+  o.timeouts.max_header_bytes = c.max_header_bytes;
+  o.timeouts.request_s = c.request_timeout_s;
+  o.timeouts.idle_s = c.idle_timeout_s;
+  o.timeouts.retry_after_s = c.retry_after_s;
+  o.tls_certificate = c.tls_certificate;
+  o.tls_key = c.tls_key;
+  return o;
 }
 
 }  // namespace camdepth::server

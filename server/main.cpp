@@ -30,11 +30,12 @@
 namespace camdepth::server {
 namespace {
 
-const char* kUsage = R"(usage: camdepthd [--config FILE] [--listen HOST:PORT] [--model FILE]
-                 [--device D[,D...]] [--cache-dir DIR] [--token-file FILE] [--KEY VALUE]...
-                 [--check-config]
+const char* kUsage =
+    R"(usage: camdepthd [--config FILE] [--KEY VALUE]... [--check-config | --print-config]
 Every key of the config file (deploy/camdepthd.conf) is also a flag: --queue-depth 32 sets
-queue_depth. Flags override the file. --check-config validates and exits (0 valid, 2 not).
+queue_depth. Flags override the file. --check-config validates and exits (0 valid, 2 not);
+--print-config prints the configuration file that gives what the file and flags set, and exits.
+--help lists the keys.
 )";
 
 struct UsageError : std::runtime_error {
@@ -44,6 +45,7 @@ struct UsageError : std::runtime_error {
 struct CommandLine {
   Config config;
   bool check_only = false;
+  bool print_only = false;
 };
 
 CommandLine parse_command_line(int argc, char** argv) {
@@ -54,8 +56,10 @@ CommandLine parse_command_line(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--check-config") {
       cl.check_only = true;
+    } else if (a == "--print-config") {
+      cl.print_only = true;
     } else if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
+      std::cout << kUsage << "\nThe keys:\n" << config_flags_help();
       std::exit(0);
     } else if (a.rfind("--", 0) == 0 && i + 1 < argc) {
       std::string key = a.substr(2);
@@ -74,10 +78,12 @@ CommandLine parse_command_line(int argc, char** argv) {
     try {
       set_key(cl.config, key, value);
     } catch (const std::runtime_error& e) {
-      throw UsageError("--" + key + ": " + e.what());
+      std::string flag = "--" + key;
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      throw UsageError(flag + ": " + e.what());
     }
   }
-  if (cl.config.model.empty()) cl.config.model = shipped_model_path();
+  if (cl.config.model.empty() && !cl.print_only) cl.config.model = shipped_model_path();
   return cl;
 }
 
@@ -95,8 +101,7 @@ std::unique_ptr<Engine> make_engine(const Config& c, const std::string& device,
   opt.device = device;
   opt.cache_dir = c.cache_dir;
   opt.resolution.longest_side = c.longest_side;
-  opt.limits.max_pixels = c.max_pixels;
-  opt.limits.max_side = c.max_side;
+  opt.limits = image_limits(c);
   opt.faults = faults;
   std::unique_ptr<Engine> engine = Engine::create(c.model, opt);
   const EngineInfo& info = engine->info();
@@ -146,21 +151,9 @@ int serve(const Config& config) {
   signal(SIGPIPE, SIG_IGN);
 
   Service service(config);
-  HttpOptions http;
-  http.max_body_bytes = config.max_body_bytes;
-  http.limits.max_upload_bytes = config.max_upload_bytes;
-  http.limits.max_connections = config.max_connections;
-  http.limits.max_per_client = config.max_connections_per_client;
-  http.limits.max_request_rate_per_client = config.max_request_rate_per_client;
-  http.timeouts.max_header_bytes = config.max_header_bytes;
-  http.timeouts.request_s = config.request_timeout_s;
-  http.timeouts.idle_s = config.idle_timeout_s;
-  http.timeouts.retry_after_s = config.retry_after_s;
-  http.tls_certificate = config.tls_certificate;
-  http.tls_key = config.tls_key;
-  HttpServer server(service.routes(), http, [&service](const std::string& e, int s, double t) {
-    service.metrics().request(e, s, t);
-  });
+  HttpServer server(
+      service.routes(), http_options(config),
+      [&service](const std::string& e, int s, double t) { service.metrics().request(e, s, t); });
   service.set_connection_counts([&server] { return server.connections(); });
   const int port = server.bind(config.listen_host, config.listen_port);
   std::fprintf(stderr, "camdepthd: listening on %s://%s:%d\n",
@@ -173,17 +166,12 @@ int serve(const Config& config) {
   std::unique_ptr<Scheduler> scheduler;
   int status = 0;
   try {
-    SchedulerOptions so;
-    so.queue_depth = config.queue_depth;
-    so.max_batch = config.max_batch;
-    so.max_in_flight = config.max_in_flight;
-    so.batch_wait = std::chrono::milliseconds(config.batch_wait_ms);
     const std::shared_ptr<FaultPlan> faults = injected_faults();
     std::vector<std::unique_ptr<Engine>> engines;
     for (const std::string& device : config.devices)
       engines.push_back(make_engine(config, device, faults));
     scheduler = std::make_unique<Scheduler>(
-        std::move(engines), so,
+        std::move(engines), scheduler_options(config),
         [&service](int n, double s, const std::vector<double>& q) {
           service.metrics().batch(n, s, q);
         },
@@ -228,6 +216,10 @@ int main(int argc, char** argv) {
   CommandLine cl;
   try {
     cl = parse_command_line(argc, argv);
+    if (cl.print_only) {
+      std::cout << config_file_text(cl.config);
+      return 0;
+    }
     check_config(cl.config);
     // The certificate and key are loaded here too, so that a bad pair is a configuration error.
     if (!cl.config.tls_certificate.empty())

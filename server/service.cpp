@@ -135,9 +135,7 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
   const Clock::time_point deadline = deadline_of(r, arrival);
   const PredictRequest req = parse_predict(r);
 
-  Limits limits;
-  limits.max_pixels = config_.max_pixels;
-  limits.max_side = config_.max_side;
+  const Limits limits = image_limits(config_);
   check_declared_size(req, limits);
   std::optional<Scheduler::Admission> admission;  // until the response is built
   try {

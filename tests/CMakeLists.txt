@@ -91,6 +91,10 @@ target_compile_definitions(test_scheduler PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_S
                            CAMDEPTH_KERNEL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/kernel-cache")
 gtest_discover_tests(test_scheduler DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+add_executable(test_config test_config.cpp ${CMAKE_SOURCE_DIR}/server/config.cpp)
+target_link_libraries(test_config PRIVATE camdepth_http camdepth_engine GTest::gtest_main)
+gtest_discover_tests(test_config DISCOVERY_TIMEOUT 60)
+
 add_executable(test_faults test_faults.cpp)
 target_link_libraries(test_faults PRIVATE camdepth_engine GTest::gtest_main)
 gtest_discover_tests(test_faults DISCOVERY_TIMEOUT 60)
