@@ -93,8 +93,15 @@ target_compile_definitions(camdepth_engine PUBLIC CL_TARGET_OPENCL_VERSION=120)
 
 # Image and map files: decoding inputs, encoding outputs (the commands, the daemon, the client).
 find_package(ZLIB REQUIRED)
-add_library(camdepth_io STATIC io/images.cpp io/image_header.cpp io/maps.cpp io/outputs.cpp io/png.cpp)
-target_link_libraries(camdepth_io PUBLIC camdepth_engine opencv_imgcodecs ZLIB::ZLIB)
+# The output table and codecs and the image-header reader: OpenCV only, without the engine, and
+# position-independent, because the client's shared library links them too.
+add_library(camdepth_io_codecs STATIC io/image_header.cpp io/outputs.cpp)
+target_include_directories(camdepth_io_codecs PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(camdepth_io_codecs PUBLIC opencv_core PRIVATE opencv_imgcodecs opencv_imgproc)
+set_target_properties(camdepth_io_codecs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(camdepth_io STATIC io/images.cpp io/maps.cpp io/png.cpp)
+target_link_libraries(camdepth_io PUBLIC camdepth_engine camdepth_io_codecs opencv_imgcodecs
+                      ZLIB::ZLIB)
 
 find_package(PkgConfig REQUIRED)
 # Data: the renderer and the data set readers (OpenCV only; no libtorch).
@@ -141,6 +148,7 @@ set_source_files_properties(
 add_library(camdepth_proto STATIC proto/wire.cpp)
 target_include_directories(camdepth_proto PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(camdepth_proto PUBLIC nlohmann_json::nlohmann_json)
+set_target_properties(camdepth_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)  # in the client
 
 # cpp-httplib is Debian's compiled library; its flags come from pkg-config.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -1,23 +1,26 @@
 # The client library (a shared library with no engine inside: OpenCV core and imgcodecs,
 # cpp-httplib) and the camdepth-client command. Installed as a CMake package:
 # find_package(camdepth) + target_link_libraries(app PRIVATE camdepth::client).
-add_library(camdepth_client SHARED client.cpp ${CMAKE_SOURCE_DIR}/io/outputs.cpp
-            ${CMAKE_SOURCE_DIR}/io/image_header.cpp
-            ${CMAKE_SOURCE_DIR}/proto/wire.cpp)
+# It exports camdepth::Client's API alone: its own code is compiled with hidden visibility
+# (client.h marks the API), and the static libraries it links (the output codecs, the wire
+# format) stay inside (--exclude-libs), so a program using it sees nothing of the engine's.
+add_library(camdepth_client SHARED client.cpp)
 set_target_properties(camdepth_client PROPERTIES
   OUTPUT_NAME camdepth-client VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
-  EXPORT_NAME client)
+  EXPORT_NAME client CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(camdepth_client PRIVATE -Wl,--exclude-libs,ALL)
 target_include_directories(camdepth_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(camdepth_client PUBLIC opencv_core
-                      PRIVATE opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
-                      camdepth_httplib)
+                      PRIVATE $<BUILD_INTERFACE:camdepth_io_codecs>
+                      $<BUILD_INTERFACE:camdepth_proto> opencv_imgcodecs opencv_imgproc
+                      nlohmann_json::nlohmann_json camdepth_httplib)
 add_library(camdepth::client ALIAS camdepth_client)
 
 # The calibration-file reader, apart so that its test and fuzzer link it without the command.
 add_library(camdepth_camera_info STATIC camera_info.cpp)
 target_include_directories(camdepth_camera_info PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(camdepth_camera_info PUBLIC camdepth_client
+target_link_libraries(camdepth_camera_info PUBLIC camdepth_client camdepth_io_codecs
                       PRIVATE yaml-cpp pugixml::pugixml nlohmann_json::nlohmann_json)
 
 add_executable(camdepth-client main.cpp)

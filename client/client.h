@@ -19,9 +19,12 @@
 #include <string>
 #include <vector>
 
+// The library exports this API and nothing else (it is built with hidden visibility).
+#define CAMDEPTH_CLIENT_API __attribute__((visibility("default")))
+
 namespace camdepth {
 
-struct Status {
+struct CAMDEPTH_CLIENT_API Status {
   int http_status = 200;  // 0: the request never got an HTTP response
   std::string title, detail, type;
   bool ok() const { return http_status >= 200 && http_status < 300; }
@@ -73,7 +76,7 @@ struct Health {
   bool live = false, ready = false;
 };
 
-class Client {
+class CAMDEPTH_CLIENT_API Client {
  public:
   static Status Create(const ClientOptions& options, std::unique_ptr<Client>* client);
   ~Client();

@@ -38,6 +38,22 @@ class Install(unittest.TestCase):
             self.assertTrue(os.path.exists(os.path.join(self.prefix, path)), path)
         self.assertTrue(os.path.exists(os.path.join(self.sysconf, "camdepth", "camdepthd.conf")))
 
+    def test_the_client_library_exports_its_api_alone(self):
+        lib = os.path.join(self.prefix, "lib", "x86_64-linux-gnu", "libcamdepth-client.so")
+        if not os.path.exists(lib):
+            lib = os.path.join(self.prefix, "lib", "libcamdepth-client.so")
+        p = sh("nm", "-D", "--defined-only", "-C", lib)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        ours = [line.split(" ", 2)[2] for line in p.stdout.splitlines() if "camdepth::" in line]
+        self.assertIn("camdepth::Client::Create(camdepth::ClientOptions const&, "
+                      "std::unique_ptr<camdepth::Client, std::default_delete<camdepth::Client> >*)",
+                      ours)
+        for symbol in ours:  # the engine's, io's and the wire format's stay inside
+            self.assertRegex(symbol, r"^camdepth::(Client|Status)::", symbol)
+        with open(os.path.join(self.prefix, "include/camdepth/client.h")) as f:
+            includes = re.findall(r'^#include [<"](.*)[>"]', f.read(), re.M)
+        self.assertEqual([i for i in includes if not re.match(r"^(opencv2/|[a-z_]+$)", i)], [])
+
     def test_unit_passes_systemd_analyze_verify(self):
         with open(os.path.join(self.prefix, "lib/systemd/system/camdepthd.service")) as f:
             unit = f.read()
