@@ -48,8 +48,10 @@ class Install(unittest.TestCase):
         self.assertIn("camdepth::Client::Create(camdepth::ClientOptions const&, "
                       "std::unique_ptr<camdepth::Client, std::default_delete<camdepth::Client> >*)",
                       ours)
-        for symbol in ours:  # the engine's, io's and the wire format's stay inside
-            self.assertRegex(symbol, r"^camdepth::(Client|Status)::", symbol)
+        # The engine's, io's and the wire format's stay inside. (UndefinedBehaviorSanitizer adds
+        # the type information of the API's function types.)
+        for symbol in ours:
+            self.assertRegex(symbol, r"^(typeinfo (name )?for )?camdepth::(Client|Status)\b", symbol)
         with open(os.path.join(self.prefix, "include/camdepth/client.h")) as f:
             includes = re.findall(r'^#include [<"](.*)[>"]', f.read(), re.M)
         self.assertEqual([i for i in includes if not re.match(r"^(opencv2/|[a-z_]+$)", i)], [])
