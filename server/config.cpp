@@ -1,5 +1,7 @@
 #include "server/config.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
@@ -202,6 +204,12 @@ const std::vector<ConfigKey>& config_keys() {
   return keys;
 }
 
+std::string flag_of(const std::string& key) {
+  std::string flag = "--" + key;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
 void set_key(Config& c, const std::string& key, const std::string& v) {
   const ConfigKey* k = find_key(key);
   if (!k) throw std::runtime_error("unknown key '" + key + "'");
@@ -227,9 +235,7 @@ std::string config_flags_help() {
   const Config defaults;
   std::string out;
   for (const ConfigKey& k : config_keys()) {
-    std::string flag = "--" + k.name;
-    for (char& ch : flag)
-      if (ch == '_') ch = '-';
+    const std::string flag = flag_of(k.name);
     const std::string value = k.get(defaults);
     out += "  " + flag + " " + k.values + "  (" + (k.range.empty() ? "" : k.range + ", ") +
            "default " + (value.empty() ? "empty" : value) + ")\n" + wrap(k.help, "     ");

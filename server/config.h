@@ -60,6 +60,8 @@ struct ConfigKey {
   std::function<std::string(const Config&)> get;
 };
 const std::vector<ConfigKey>& config_keys();
+// The flag of a key: --queue-depth for queue_depth.
+std::string flag_of(const std::string& key);
 
 // Throws std::runtime_error naming the file, line and key on any bad line or value.
 Config parse_config(const std::string& text, const std::string& source, Config base = {});

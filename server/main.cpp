@@ -78,9 +78,7 @@ CommandLine parse_command_line(int argc, char** argv) {
     try {
       set_key(cl.config, key, value);
     } catch (const std::runtime_error& e) {
-      std::string flag = "--" + key;
-      std::replace(flag.begin(), flag.end(), '_', '-');
-      throw UsageError(flag + ": " + e.what());
+      throw UsageError(flag_of(key) + ": " + e.what());
     }
   }
   if (cl.config.model.empty() && !cl.print_only) cl.config.model = shipped_model_path();

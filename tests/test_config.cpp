@@ -138,9 +138,7 @@ TEST(Config, TheFlagsHelpNamesEveryKeyWithItsDefault) {
   EXPECT_NE(help.find("  --queue-depth N  (1..100000, default 64)\n"), std::string::npos) << help;
   EXPECT_NE(help.find("  --listen HOST:PORT  (default 127.0.0.1:8080)\n"), std::string::npos);
   for (const ConfigKey& k : config_keys()) {
-    std::string flag = "--" + k.name;
-    for (char& ch : flag)
-      if (ch == '_') ch = '-';
+    const std::string flag = flag_of(k.name);
     EXPECT_NE(help.find("  " + flag + " "), std::string::npos) << flag;
   }
 }
