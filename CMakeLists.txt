@@ -48,6 +48,7 @@ find_package(yaml-cpp REQUIRED)  # camdepth-client --camera-info
 find_package(pugixml REQUIRED)
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
+include(cmake/manuals.cmake)
 
 # Kernels: every kernels/*.cl is embedded into the library at build time.
 file(GLOB CAMDEPTH_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
@@ -129,11 +130,20 @@ add_library(camdepth_eval STATIC eval/metrics.cpp eval/plot.cpp)
 target_include_directories(camdepth_eval PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(camdepth_eval PUBLIC opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 
+# The four programs' command lines (Debian's CLI11, header-only): parsing, --help, --version,
+# the man pages and the bash completions, all from one declaration per program.
+find_package(CLI11 2.1 CONFIG REQUIRED)
+add_library(camdepth_cli STATIC cli/command_line.cpp cli/man_page.cpp cli/bash_completion.cpp)
+target_include_directories(camdepth_cli PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(camdepth_cli PRIVATE CLI11::CLI11)
+target_compile_definitions(camdepth_cli PRIVATE CAMDEPTH_VERSION="${PROJECT_VERSION}")
+
 # The offline command; it runs the shipped model unless told otherwise.
 add_executable(camdepth tools/camdepth/main.cpp tools/camdepth/synth.cpp tools/camdepth/eval.cpp tools/camdepth/consistency.cpp
                tools/camdepth/compare.cpp tools/camdepth/depth_stats.cpp
                tools/camdepth/plot_training.cpp)
-target_link_libraries(camdepth PRIVATE camdepth_engine camdepth_data camdepth_eval opencv_imgcodecs)
+target_link_libraries(camdepth PRIVATE camdepth_cli camdepth_engine camdepth_data camdepth_eval
+                      opencv_imgcodecs)
 install(TARGETS camdepth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The one place that names the shipped model; installs, the engine's default and tests follow it.
 set(CAMDEPTH_SHIPPED_MODEL_ID camdepth-fastdepth-unet)
@@ -178,7 +188,8 @@ if(CAMDEPTH_BUILD_TRAINING AND Torch_FOUND)
   # libtorch's headers take about 30 s to parse per file on a 2-core machine: once per build.
   target_precompile_headers(camdepth_train PRIVATE <torch/torch.h>)
   add_executable(camdepth-train train/main.cpp)
-  target_link_libraries(camdepth-train PRIVATE camdepth_train)
+  target_link_libraries(camdepth-train PRIVATE camdepth_cli camdepth_train)
+  camdepth_manuals(camdepth-train 1)  # in the build tree: camdepth-train is not installed
 elseif(CAMDEPTH_BUILD_TRAINING)
   message(WARNING "libtorch not found: camdepth-train and its tests are not built")
 endif()

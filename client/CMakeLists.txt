@@ -24,7 +24,7 @@ target_link_libraries(camdepth_camera_info PUBLIC camdepth_client camdepth_io_co
                       PRIVATE yaml-cpp pugixml::pugixml nlohmann_json::nlohmann_json)
 
 add_executable(camdepth-client main.cpp)
-target_link_libraries(camdepth-client PRIVATE camdepth_camera_info camdepth_client)
+target_link_libraries(camdepth-client PRIVATE camdepth_cli camdepth_camera_info camdepth_client)
 set_target_properties(camdepth-client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 install(TARGETS camdepth_client EXPORT camdepthTargets

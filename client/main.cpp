@@ -15,27 +15,13 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/command_line.h"
 #include "client/camera_info.h"
 #include "client/client.h"
 #include "io/image_header.h"
-#include "tools/camdepth/args.h"
 
 namespace camdepth::cli {
 namespace {
-
-const char* kUsage = R"(usage:
-  camdepth-client predict IMAGE... (--f F | --fx FX --fy FY) --cx CX --cy CY | --camera-info FILE
-                  --out DIR [--outputs NAME,...] [--format exr|png] [--concurrency N]
-                  [--deadline-ms MS] [--server URL] [--token-file FILE] [--ca-file PEM]
-                  [--timeout S]
-  camdepth-client health [--server URL] [--ca-file PEM]
-  camdepth-client model [--server URL] [--token-file FILE] [--ca-file PEM]
-Outputs of IMAGE go to DIR/<IMAGE's name without extension>/<output>.<exr|png|ply>.
---server defaults to $CAMDEPTH_SERVER, else http://127.0.0.1:8080; https://HOST[:PORT] speaks
-TLS, trusting the CA certificates of --ca-file or else the system's.
-Exit codes: 0 ok, 1 server error for some image, 2 usage or bad local input,
-3 no connection to the server, 4 cannot write an output.
-)";
 
 constexpr int kServerError = 1, kBadInput = 2, kNoConnection = 3, kWriteError = 4;
 
@@ -148,9 +134,6 @@ Outcome predict_one(Client& client, const std::string& path, const CalibratedCam
 }
 
 int predict(const Args& a) {
-  a.only({"f", "fx", "fy", "cx", "cy", "camera-info", "out", "outputs", "format", "concurrency",
-          "deadline-ms", "server", "token-file", "ca-file", "timeout"});
-  if (a.positional.empty()) throw UsageError("predict needs at least one IMAGE");
   const CalibratedCamera cam = camera(a);
   const std::filesystem::path out = a.need("out");
   PredictOptions options;
@@ -196,7 +179,6 @@ int predict(const Args& a) {
 }
 
 int health(const Args& a) {
-  a.only({"server", "ca-file", "timeout"});
   Health h;
   const Status s = connect(a)->health(&h);
   if (!s.ok()) {
@@ -209,7 +191,6 @@ int health(const Args& a) {
 }
 
 int model(const Args& a) {
-  a.only({"server", "token-file", "ca-file", "timeout"});
   std::string text;
   const Status s = connect(a)->model(&text);
   if (!s.ok()) {
@@ -220,17 +201,62 @@ int model(const Args& a) {
   return 0;
 }
 
-int run(int argc, char** argv) {
-  if (argc < 2) throw UsageError("no command");
-  const std::string cmd = argv[1];
-  if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
-  if (cmd == "health") return health(Args(argc, argv, 2, {}));
-  if (cmd == "model") return model(Args(argc, argv, 2, {}));
-  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
-    std::cout << kUsage;
-    return 0;
-  }
-  throw UsageError("unknown command '" + cmd + "'");
+// Every command talks to a server; these say which and how.
+std::vector<Option> connection_options(bool with_token) {
+  std::vector<Option> o = {
+      {"server", "URL",
+       "the server: http://HOST[:PORT], or https://HOST[:PORT] for TLS ($CAMDEPTH_SERVER, else "
+       "http://127.0.0.1:8080)"},
+      {"ca-file", "PEM", "trust these CA certificates for https (the system's)"},
+      {"timeout", "S", "seconds to wait for the server"}};
+  if (with_token) o.push_back({"token-file", "FILE", "the bearer token's file (its first line)"});
+  return o;
+}
+
+Command predict_command() {
+  std::vector<Option> options = intrinsics_options();
+  const std::vector<Option> rest = {
+      {"camera-info", "FILE",
+       "the camera's calibration (ROS camera_info YAML or JSON) instead of --f/--cx/--cy; "
+       "scaled to an image that is the calibrated size resized, refused for any other size"},
+      {"out", "DIR", "where the outputs go", true},
+      {"outputs", "NAME,...",
+       "what to ask for: inverse_depth, depth, confidence, normals, points, preview (the "
+       "server's default)"},
+      {"format", "FORMAT", "the maps' format (exr)", false, false, {"exr", "png"}},
+      {"concurrency", "N", "images in flight at once, 1..256 (4)"},
+      {"deadline-ms", "MS",
+       "this request's deadline in milliseconds, 1..3600000 (lowers the server's)"}};
+  options.insert(options.end(), rest.begin(), rest.end());
+  for (Option& o : connection_options(true)) options.push_back(o);
+  return {"predict",
+          "send images to the server, write what it answers",
+          "The outputs of IMAGE go to DIR/<IMAGE's name without extension>/<output>.<exr|png|ply>, "
+          "as the server sent them.",
+          {{"IMAGE", "the images", true}},
+          options,
+          predict};
+}
+
+Program client_program() {
+  return {{"camdepth-client",
+           "the command-line client of the camdepthd depth service",
+           "",
+           {},
+           {},
+           {},
+           {predict_command(),
+            {"health",
+             "whether the server is live and ready",
+             "",
+             {},
+             connection_options(false),
+             health},
+            {"model", "the server's model, as JSON", "", {}, connection_options(true), model}}},
+          "0  ok\n1  the server refused or failed at least one image\n2  usage or invalid local "
+          "input (arguments, camera info, unreadable image)\n3  no connection to the server\n4  an "
+          "output could not be written",
+          1};
 }
 
 }  // namespace
@@ -239,10 +265,7 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // before OpenCV's first image call
   try {
-    return camdepth::cli::run(argc, argv);
-  } catch (const camdepth::cli::UsageError& e) {
-    std::cerr << "camdepth-client: " << e.what() << "\n" << camdepth::cli::kUsage;
-    return camdepth::cli::kBadInput;
+    return camdepth::cli::run_program(camdepth::cli::client_program(), argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "camdepth-client: " << e.what() << "\n";
     return camdepth::cli::kServerError;

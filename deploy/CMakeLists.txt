@@ -14,6 +14,10 @@ add_custom_command(
   DEPENDS camdepthd)
 add_custom_target(camdepthd_conf ALL DEPENDS ${CAMDEPTH_CONF})
 
+camdepth_manuals(camdepth 1 INSTALL)
+camdepth_manuals(camdepth-client 1 INSTALL)
+camdepth_manuals(camdepthd 8 INSTALL)
+
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camdepthd.service
         DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
 install(FILES camdepth.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d

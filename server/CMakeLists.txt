@@ -8,6 +8,6 @@ target_link_libraries(camdepth_http PUBLIC camdepth_proto camdepth_httplib OpenS
 
 add_executable(camdepthd main.cpp config.cpp heap.cpp metrics.cpp predict_request.cpp
                scheduler.cpp service.cpp systemd.cpp)
-target_link_libraries(camdepthd PRIVATE camdepth_http camdepth_engine camdepth_io)
+target_link_libraries(camdepthd PRIVATE camdepth_cli camdepth_http camdepth_engine camdepth_io)
 set_target_properties(camdepthd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 install(TARGETS camdepthd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

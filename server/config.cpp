@@ -231,16 +231,10 @@ std::string config_file_text(const Config& c) {
   return out;
 }
 
-std::string config_flags_help() {
-  const Config defaults;
-  std::string out;
-  for (const ConfigKey& k : config_keys()) {
-    const std::string flag = flag_of(k.name);
-    const std::string value = k.get(defaults);
-    out += "  " + flag + " " + k.values + "  (" + (k.range.empty() ? "" : k.range + ", ") +
-           "default " + (value.empty() ? "empty" : value) + ")\n" + wrap(k.help, "     ");
-  }
-  return out;
+std::string config_flag_help(const ConfigKey& k) {
+  const std::string value = k.get(Config{});
+  return k.help + " (" + (k.range.empty() ? "" : k.range + ", ") + "default " +
+         (value.empty() ? "empty" : value) + ")";
 }
 
 Config parse_config(const std::string& text, const std::string& source, Config c) {

@@ -71,8 +71,8 @@ void set_key(Config& c, const std::string& key, const std::string& value);
 // The file that gives c: every key, each with its help as a comment. parse_config reads it
 // back to c.
 std::string config_file_text(const Config& c);
-// The flags' part of --help: every key with its values and default.
-std::string config_flags_help();
+// A key's line of help with its range and default, for its flag's --help and man page.
+std::string config_flag_help(const ConfigKey& k);
 // Checks what parsing cannot: the model and token files can be read, limits are coherent.
 void check_config(const Config& c);
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "cli/command_line.h"
 #include "engine/engine.h"
 #include "engine/error.h"
 #include "engine/model.h"
@@ -30,57 +31,29 @@
 namespace camdepth::server {
 namespace {
 
-const char* kUsage =
-    R"(usage: camdepthd [--config FILE] [--KEY VALUE]... [--check-config | --print-config]
-Every key of the config file (deploy/camdepthd.conf) is also a flag: --queue-depth 32 sets
-queue_depth. Flags override the file. --check-config validates and exits (0 valid, 2 not);
---print-config prints the configuration file that gives what the file and flags set, and exits.
---help lists the keys.
-)";
-
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 struct CommandLine {
   Config config;
   bool check_only = false;
   bool print_only = false;
 };
 
-CommandLine parse_command_line(int argc, char** argv) {
+// The config file, then the flags over it.
+CommandLine command_line(const cli::Args& a) {
   CommandLine cl;
-  std::string config_file;
-  std::vector<std::pair<std::string, std::string>> flags;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--check-config") {
-      cl.check_only = true;
-    } else if (a == "--print-config") {
-      cl.print_only = true;
-    } else if (a == "--help" || a == "-h") {
-      std::cout << kUsage << "\nThe keys:\n" << config_flags_help();
-      std::exit(0);
-    } else if (a.rfind("--", 0) == 0 && i + 1 < argc) {
-      std::string key = a.substr(2);
-      for (char& c : key)
-        if (c == '-') c = '_';
-      if (key == "config")
-        config_file = argv[++i];
-      else
-        flags.emplace_back(key, argv[++i]);
-    } else {
-      throw UsageError(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument " + a);
+  cl.check_only = a.flag("check-config");
+  cl.print_only = a.flag("print-config");
+  if (cl.check_only && cl.print_only)
+    throw cli::UsageError("give --check-config or --print-config, not both");
+  if (a.has("config")) cl.config = load_config(a.get("config"));
+  for (const ConfigKey& k : config_keys())
+    for (const std::string& name : {k.former_name, k.name}) {
+      if (name.empty() || !a.has(flag_of(name).substr(2))) continue;
+      try {
+        set_key(cl.config, name, a.get(flag_of(name).substr(2)));
+      } catch (const std::runtime_error& e) {
+        throw cli::UsageError(flag_of(name) + ": " + e.what());
+      }
     }
-  }
-  if (!config_file.empty()) cl.config = load_config(config_file);
-  for (const auto& [key, value] : flags) {
-    try {
-      set_key(cl.config, key, value);
-    } catch (const std::runtime_error& e) {
-      throw UsageError(flag_of(key) + ": " + e.what());
-    }
-  }
   if (cl.config.model.empty() && !cl.print_only) cl.config.model = shipped_model_path();
   return cl;
 }
@@ -203,17 +176,10 @@ int serve(const Config& config) {
   return status;
 }
 
-}  // namespace
-}  // namespace camdepth::server
-
-int main(int argc, char** argv) {
-  using namespace camdepth::server;
-  keep_freed_blocks_in_heap();
-  // OpenCV decodes EXR only when asked to, before its first image call.
-  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+int run(const cli::Args& a) {
   CommandLine cl;
   try {
-    cl = parse_command_line(argc, argv);
+    cl = command_line(a);
     if (cl.print_only) {
       std::cout << config_file_text(cl.config);
       return 0;
@@ -222,9 +188,10 @@ int main(int argc, char** argv) {
     // The certificate and key are loaded here too, so that a bad pair is a configuration error.
     if (!cl.config.tls_certificate.empty())
       TlsContext(cl.config.tls_certificate, cl.config.tls_key);
+  } catch (const cli::UsageError&) {
+    throw;
   } catch (const std::exception& e) {
     std::cerr << "camdepthd: " << e.what() << "\n";
-    if (dynamic_cast<const UsageError*>(&e)) std::cerr << kUsage;
     return 2;
   }
   if (cl.check_only) {
@@ -239,4 +206,45 @@ int main(int argc, char** argv) {
     std::cerr << "camdepthd: " << e.what() << "\n";
     return 1;
   }
+}
+
+// Every key of the config file is also a flag (queue_depth is --queue-depth); flags override
+// the file.
+cli::Program daemon_program() {
+  std::vector<cli::Option> options = {
+      {"config", "FILE", "the configuration file (deploy/camdepthd.conf shows every key)"},
+      {"check-config", "", "validate the configuration (the file and the flags) and exit"},
+      {"print-config", "",
+       "print the configuration file that gives what the file and flags set, "
+       "and exit"}};
+  for (const ConfigKey& k : config_keys()) {
+    options.push_back({flag_of(k.name).substr(2), k.values, config_flag_help(k)});
+    if (k.former_name.empty()) continue;
+    options.push_back(
+        {flag_of(k.former_name).substr(2), k.values, "the former name of " + flag_of(k.name)});
+    options.back().hidden = true;
+  }
+  return {cli::Command{"camdepthd",
+                       "the camdepth depth service: POST /v1/predict over HTTP",
+                       "camdepthd loads the model on each configured OpenCL device, serves "
+                       "proto/openapi.yaml, and runs as a systemd notify service (READY after "
+                       "warm-up, the watchdog, STOPPING on SIGTERM). Every key of the "
+                       "configuration file is also a flag: --queue-depth 32 sets queue_depth, "
+                       "and flags override the file.",
+                       {},
+                       options,
+                       run},
+          "0  clean shutdown, or a valid configuration\n1  runtime failure (device, model, "
+          "socket)\n2  bad command line or configuration",
+          8};
+}
+
+}  // namespace
+}  // namespace camdepth::server
+
+int main(int argc, char** argv) {
+  camdepth::server::keep_freed_blocks_in_heap();
+  // OpenCV decodes EXR only when asked to, before its first image call.
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  return camdepth::cli::run_program(camdepth::server::daemon_program(), argc, argv);
 }

@@ -55,6 +55,21 @@ if(TARGET camdepth_train AND NOT CAMDEPTH_SANITIZE)
                        ENVIRONMENT ${CAMDEPTH_GENERIC_WORK_GROUPS})
 endif()
 
+# The command-line module, and the four programs' command lines as a new user tries them.
+add_executable(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE camdepth_cli GTest::gtest_main)
+gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60)
+set(train_program "")
+if(TARGET camdepth-train)
+  set(train_program -DTRAIN=$<TARGET_FILE:camdepth-train>)
+endif()
+add_test(NAME command_lines
+         COMMAND ${CMAKE_COMMAND} -DCAMDEPTH=$<TARGET_FILE:camdepth>
+                 -DCLIENT=$<TARGET_FILE:camdepth-client> -DDAEMON=$<TARGET_FILE:camdepthd>
+                 ${train_program} -DMANUALS=${CMAKE_BINARY_DIR}/manuals -DVERSION=${PROJECT_VERSION}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/command_lines_test.cmake)
+set_tests_properties(command_lines PROPERTIES TIMEOUT 300)
+
 # The command itself, as a user runs it.
 add_test(NAME cli_predict
          COMMAND ${CMAKE_COMMAND} -DCAMDEPTH=$<TARGET_FILE:camdepth>

@@ -133,14 +133,19 @@ TEST(Config, FormerNamesAreReadAndBadLinesNameTheirLine) {
   EXPECT_THROW(parse_config("listen = host:99999\n", "x.conf"), std::runtime_error);
 }
 
-TEST(Config, TheFlagsHelpNamesEveryKeyWithItsDefault) {
-  const std::string help = config_flags_help();
-  EXPECT_NE(help.find("  --queue-depth N  (1..100000, default 64)\n"), std::string::npos) << help;
-  EXPECT_NE(help.find("  --listen HOST:PORT  (default 127.0.0.1:8080)\n"), std::string::npos);
-  for (const ConfigKey& k : config_keys()) {
-    const std::string flag = flag_of(k.name);
-    EXPECT_NE(help.find("  " + flag + " "), std::string::npos) << flag;
-  }
+const ConfigKey& key_named(const std::string& name) {
+  for (const ConfigKey& k : config_keys())
+    if (k.name == name) return k;
+  throw std::runtime_error("no key " + name);
+}
+
+TEST(Config, AFlagsHelpEndsWithItsRangeAndDefault) {
+  const std::string queue = config_flag_help(key_named("queue_depth"));
+  EXPECT_EQ(queue.substr(queue.rfind(" (")), " (1..100000, default 64)") << queue;
+  const std::string listen = config_flag_help(key_named("listen"));
+  EXPECT_EQ(listen.substr(listen.rfind(" (")), " (default 127.0.0.1:8080)") << listen;
+  for (const ConfigKey& k : config_keys())
+    EXPECT_EQ(config_flag_help(k).rfind(k.help, 0), 0u) << k.name;
 }
 
 }  // namespace

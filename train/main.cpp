@@ -4,44 +4,18 @@
 #include <fstream>
 #include <iostream>
 
+#include "cli/command_line.h"
 #include "data/sample.h"
 #include "data/synth.h"
 #include "engine/error.h"
-#include "tools/camdepth/args.h"
 #include "train/trainer.h"
 
 namespace camdepth::train {
 namespace {
 
-const char* kUsage = R"(usage:
-  camdepth-train (--arch ARCH.json | --init-model M.safetensors) --data SPEC [--data SPEC ...]
-                 --out RUN_DIR [--steps N] [--batch N | --batch-pixels P] [--sizes WxH,...]
-                 [--lr LR]
-                 [--schedule constant|cosine|step] [--warmup N] [--checkpoint-every N]
-                 [--seed S] [--threads N] [--init-encoder ENCODER.safetensors] [--freeze-bn]
-                 [--loss-weights D,G,C,N] [--level-decay F] [--confidence-scale F]
-                 [--scale-range MIN,MAX] [--render-augment P] [--no-mirror]
-                 [--focal-normalization F|none]
-                 [--no-camconv] [--fresh] [--skip-std S]
-                 [--validate NAME=SPEC ...] [--validate-every N] [--validate-limit N]
-                 [--validate-depth MIN,MAX]
-
-SPEC is a data set (generic:DIR, kitti:DIR, nyu:DIR, tum:DIR, 2d3ds:DIR?...) or the renderer:
-  render:?f=MIN,MAX | hfov=MIN,MAX [&pp=JITTER] [&scenes=N] [&spp=N] [&close=FRACTION]
-Batches take one size of --sizes at a time; rendered samples use that size with the focal
-lengths of their spec, read samples are rescaled and cropped to it. --batch-pixels P makes
-each batch max(1, P / (W*H)) images of its size. --scale-range is the camera augmentation
-(rescale by a factor in [MIN, MAX], crop); rendered samples get it with probability
---render-augment (0.5). --scale-range 1,1 trains on the exact cameras of the data.
---skip-std S (MobileNetV2 encoders, fresh runs): rescales the encoder's residual streams,
-exactly, so that the skips the decoder reads have standard deviation S on the first data.
---validate NAME=SPEC (repeat it): every --validate-every steps (500) and at the end, the
-checkpoint runs through the engine on each held-out SPEC (--validate-limit frames, all by
-default; depth scored in --validate-depth, 0.2,10 m) and the log gets its abs.rel, sc.inv and
-d1 under NAME. Never validate on data you train on.
-)";
-
 using cli::Args;
+using cli::Command;
+using cli::Option;
 using cli::UsageError;
 
 std::pair<double, double> pair_of(const Args& a, const std::string& key) {
@@ -72,39 +46,7 @@ DataSource source(const std::string& spec) {
   return s;
 }
 
-int run(int argc, char** argv) {
-  const Args a(argc, argv, 1, {"freeze-bn", "no-mirror", "no-camconv", "fresh", "help"});
-  if (a.flag("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  a.only({"arch",
-          "init-model",
-          "data",
-          "out",
-          "steps",
-          "batch",
-          "sizes",
-          "lr",
-          "schedule",
-          "warmup",
-          "checkpoint-every",
-          "batch-pixels",
-          "render-augment",
-          "seed",
-          "threads",
-          "init-encoder",
-          "loss-weights",
-          "level-decay",
-          "confidence-scale",
-          "scale-range",
-          "focal-normalization",
-          "skip-std",
-          "validate",
-          "validate-every",
-          "validate-limit",
-          "validate-depth"});
-  if (!a.positional.empty()) throw UsageError("unexpected argument " + a.positional[0]);
+int run(const Args& a) {
   Model model;
   if (a.has("init-model")) {
     model = Model::load(a.get("init-model"));
@@ -194,16 +136,81 @@ int run(int argc, char** argv) {
   return 0;
 }
 
+cli::Program train_program() {
+  const std::vector<Option> options = {
+      {"arch", "ARCH.json", "the architecture of a fresh model (or --init-model)"},
+      {"init-model", "M.safetensors", "start from this model's weights (or --arch)"},
+      {"data", "SPEC",
+       "training data: a data set (generic:DIR, kitti:DIR, nyu:DIR, ...) or the "
+       "renderer (render:?f=MIN,MAX|hfov=MIN,MAX[&pp=JITTER][&scenes=N][&spp=N][&close=F]"
+       "[&furnished=F]); repeat it to mix",
+       true, true},
+      {"out", "RUN_DIR", "the run: checkpoints, log.jsonl and model.safetensors", true},
+      {"steps", "N", "optimizer steps (1000)"},
+      {"batch", "N", "images per batch (4)"},
+      {"batch-pixels", "P", "instead of --batch: max(1, P / (W*H)) images of each batch's size"},
+      {"sizes", "WxH,...",
+       "training sizes, one per batch (256x192); rendered samples use the "
+       "size with their spec's focal lengths, read ones are rescaled and cropped to it"},
+      {"lr", "LR", "the learning rate (0.0001)"},
+      {"schedule",
+       "NAME",
+       "the learning rate over the steps (cosine; step halves it at 50% and "
+       "75%)",
+       false,
+       false,
+       {"constant", "cosine", "step"}},
+      {"warmup", "N", "linear warm-up steps (0)"},
+      {"checkpoint-every", "N", "steps between checkpoints (100)"},
+      {"seed", "S", "the seed of the weights and the data order (1)"},
+      {"threads", "N", "libtorch threads (every core)"},
+      {"init-encoder", "ENCODER.safetensors",
+       "the encoder's weights from a pretrained file (FastDepth or MobileNetV2)"},
+      {"freeze-bn", "", "keep the batch-norm statistics fixed"},
+      {"loss-weights", "D,G,C,N",
+       "the weights of depth, gradient, confidence and normals (150,100,"
+       "50,25, the paper's)"},
+      {"level-decay", "F", "level i of the multi-scale loss is weighted F^i (0.6)"},
+      {"confidence-scale", "F", "the confidence target is exp(-F |xi - xi_gt|) (1)"},
+      {"scale-range", "MIN,MAX",
+       "camera augmentation: rescale by a factor in [MIN, MAX], then "
+       "crop (1,1.5); 1,1 trains on the exact cameras of the data"},
+      {"render-augment", "P", "the probability that a rendered sample gets --scale-range (0.5)"},
+      {"no-mirror", "", "no horizontal flips"},
+      {"focal-normalization", "F|none",
+       "the focal length f_n the network's output is relative "
+       "to; none predicts metric inverse depth (the architecture's)"},
+      {"no-camconv", "", "the U-Net without CAM-Convs (the paper's ablation)"},
+      {"fresh", "", "start over even where RUN_DIR has a checkpoint"},
+      {"skip-std", "S",
+       "MobileNetV2 encoders, fresh runs: rescale the residual streams, exactly, "
+       "so that the skips the decoder reads have standard deviation S on the first data"},
+      {"validate", "NAME=SPEC",
+       "a held-out data set scored through the engine every "
+       "--validate-every steps and at the end, in the log under NAME; repeat it",
+       false, true},
+      {"validate-every", "N", "steps between validations (500)"},
+      {"validate-limit", "N", "frames of each validation set (all)"},
+      {"validate-depth", "MIN,MAX", "the depths validation scores, in metres (0.2,10)"}};
+  return {Command{"camdepth-train",
+                  "train a CAM-Conv U-Net on rendered and real RGB-D data",
+                  "A killed run resumes from RUN_DIR's last checkpoint when started again with "
+                  "the same RUN_DIR. Never validate on data you train on.",
+                  {},
+                  options,
+                  run},
+          "0  ok\n1  runtime failure\n2  usage or invalid input\n3  invalid model or weights "
+          "file",
+          1};
+}
+
 }  // namespace
 }  // namespace camdepth::train
 
 int main(int argc, char** argv) {
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   try {
-    return camdepth::train::run(argc, argv);
-  } catch (const camdepth::cli::UsageError& e) {
-    std::cerr << "camdepth-train: " << e.what() << "\n" << camdepth::train::kUsage;
-    return 2;
+    return camdepth::cli::run_program(camdepth::train::train_program(), argc, argv);
   } catch (const camdepth::Error& e) {
     std::cerr << "camdepth-train: " << e.what() << "\n";
     return camdepth::cli::exit_code(e.kind());

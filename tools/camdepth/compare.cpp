@@ -50,11 +50,7 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return sab / std::sqrt(std::max(saa * sbb, 1e-300));
 }
 
-}  // namespace
-
 int compare(const Args& a) {
-  a.only({"reference"});
-  if (a.positional.size() != 1) throw UsageError("compare takes one predicted inverse-depth map");
   const cv::Mat pred = read_map(a.positional[0]);
   cv::Mat ref = read_map(a.need("reference"));
   if (ref.size() != pred.size())
@@ -73,6 +69,20 @@ int compare(const Args& a) {
   if (p.size() < 2) fail(ErrorKind::kInvalidArgument, "the reference has no valid pixels (> 0)");
   std::cout << "spearman " << pearson(ranks(p), ranks(r)) << " over " << p.size() << " pixels\n";
   return 0;
+}
+
+}  // namespace
+
+Command compare_command() {
+  return {"compare",
+          "Spearman rank correlation of a predicted inverse-depth map with a reference",
+          "",
+          {{"INVERSE_DEPTH.exr", "the predicted inverse-depth map"}},
+          {{"reference", "DISPARITY.png",
+            "the reference map (disparity or inverse depth; 0 is "
+            "invalid)",
+            true}},
+          compare};
 }
 
 }  // namespace camdepth::cli

@@ -71,12 +71,7 @@ std::string fixed(double v, int digits) {
   return o.str();
 }
 
-}  // namespace
-
 int consistency(const Args& a) {
-  a.only({"model", "data", "limit", "device", "min-depth", "max-depth", "json", "markdown",
-          "cache-dir"});
-  if (!a.positional.empty()) throw UsageError("consistency takes no positional arguments");
   eval::Protocol p;
   p.max_depth = 20;
   if (a.has("min-depth")) p.min_depth = a.number("min-depth");
@@ -146,6 +141,26 @@ int consistency(const Args& a) {
   if (a.has("json")) std::ofstream(a.get("json")) << j.dump(2) << "\n";
   if (a.has("markdown")) std::ofstream(a.get("markdown")) << md.str();
   return 0;
+}
+
+}  // namespace
+
+Command consistency_command() {
+  return {"consistency",
+          "camera consistency: a model's median scale over six crops and resizes of each frame",
+          "A camera-aware model keeps its scale when the same scene comes through another "
+          "camera; the report gives max/min of the median scale over the six cameras.",
+          {},
+          {{"model", "M.safetensors", "the model file", true},
+           data_option(),
+           limit_option(),
+           {"min-depth", "A", "the nearest depth scored, in metres"},
+           {"max-depth", "B", "the farthest depth scored, in metres (20)"},
+           device_option(),
+           cache_dir_option(),
+           json_option(),
+           markdown_option()},
+          consistency};
 }
 
 }  // namespace camdepth::cli

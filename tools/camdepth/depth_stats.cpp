@@ -103,11 +103,7 @@ std::string fixed(double v, int digits) {
   return o.str();
 }
 
-}  // namespace
-
 int depth_stats(const Args& a) {
-  a.only({"data", "limit", "min-depth", "max-depth", "plot", "json", "markdown", "title"});
-  if (!a.positional.empty()) throw UsageError("depth-stats takes no positional arguments");
   const std::vector<std::string> specs = a.all("data");
   if (specs.empty()) throw UsageError("--data [NAME=]SPEC is required (repeat it to compare)");
   const size_t limit = a.has("limit") ? size_t(a.integer("limit", 1, 1 << 30)) : SIZE_MAX;
@@ -153,6 +149,25 @@ int depth_stats(const Args& a) {
   if (a.has("plot") && !cv::imwrite(a.get("plot"), eval::draw_chart(chart, {960, 460})))
     throw std::runtime_error("cannot write " + a.get("plot"));
   return 0;
+}
+
+}  // namespace
+
+Command depth_stats_command() {
+  return {"depth-stats",
+          "the depth distribution of data sets: medians, percentiles and a histogram",
+          "",
+          {},
+          {{"data", "[NAME=]KIND:PATH", "a data set, named in the table; repeat it to compare",
+            true, true},
+           limit_option(),
+           {"min-depth", "A", "the nearest depth counted, in metres (0.1)"},
+           {"max-depth", "B", "the farthest depth counted, in metres (20)"},
+           {"plot", "FILE.png", "the histograms as a chart"},
+           {"title", "T", "the chart's title"},
+           json_option(),
+           markdown_option()},
+          depth_stats};
 }
 
 }  // namespace camdepth::cli

@@ -9,11 +9,9 @@
 #include "tools/camdepth/commands.h"
 
 namespace camdepth::cli {
+namespace {
 
 int eval(const Args& a) {
-  a.only({"model", "data", "preset", "min-depth", "max-depth", "crop", "limit", "device",
-          "longest-side", "json", "markdown", "cache-dir", "constant-depth"});
-  if (!a.positional.empty()) throw UsageError("eval takes no positional arguments");
   eval::Protocol p = eval::preset(a.get("preset", "none"));
   if (a.has("min-depth")) p.min_depth = a.number("min-depth");
   if (a.has("max-depth")) p.max_depth = a.number("max-depth");
@@ -30,7 +28,7 @@ int eval(const Args& a) {
     else
       throw UsageError("--crop is none, eigen or garg");
   }
-  const size_t limit = a.has("limit") ? size_t(a.number("limit")) : SIZE_MAX;
+  const size_t limit = a.has("limit") ? size_t(a.integer("limit", 1, 1 << 30)) : SIZE_MAX;
   const double constant = a.has("constant-depth") ? a.number("constant-depth") : 2.5;
   if (!(constant > 0)) throw UsageError("--constant-depth must be > 0");
   EngineOptions opt;
@@ -96,6 +94,35 @@ int eval(const Args& a) {
   if (a.has("json")) std::ofstream(a.get("json")) << j.dump(2) << "\n";
   if (a.has("markdown")) std::ofstream(a.get("markdown")) << md;
   return 0;
+}
+
+}  // namespace
+
+Command eval_command() {
+  return {
+      "eval",
+      "score a model on an RGB-D data set, beside a constant guess and the median oracle",
+      "",
+      {},
+      {{"model", "M.safetensors", "the model file", true},
+       data_option(),
+       {"preset",
+        "NAME",
+        "a benchmark's depth range and crop (none)",
+        false,
+        false,
+        {"nyu", "kitti", "none"}},
+       {"min-depth", "A", "the nearest depth scored, in metres"},
+       {"max-depth", "B", "the farthest depth scored, in metres"},
+       {"crop", "NAME", "the part of each image scored", false, false, {"none", "eigen", "garg"}},
+       limit_option(),
+       device_option(),
+       cache_dir_option(),
+       longest_side_option(),
+       {"constant-depth", "M", "the depth of the constant guess, in metres (2.5)"},
+       json_option(),
+       markdown_option()},
+      eval};
 }
 
 }  // namespace camdepth::cli

@@ -20,37 +20,10 @@
 #include "engine/model.h"
 #include "io/images.h"
 #include "io/maps.h"
-#include "tools/camdepth/args.h"
 #include "tools/camdepth/commands.h"
 
 namespace camdepth::cli {
 namespace {
-
-const char* kUsage = R"(usage:
-  camdepth devices
-  camdepth predict IMAGE (--f F | --fx FX --fy FY) --cx CX --cy CY --out DIR
-                   [--model M] [--device D] [--format exr|png] [--longest-side N]
-                   [--size WxH] [--cache-dir DIR] [--outputs NAME,...]
-  camdepth model init --arch ARCH.json --seed N --out M.safetensors [--f16]
-  camdepth model import WEIGHTS.safetensors --arch ARCH.json --out M.safetensors [--id ID]
-                       [--version V] [--f16]
-  camdepth model info M.safetensors [--size WxH]
-  camdepth synth --out DIR [--scenes N] [--views N] [--seed S] [--sizes WxH,...]
-                 [--f MIN,MAX | --hfov MIN,MAX] [--pp JITTER] [--spp N] [--threads N]
-                 [--panorama WIDTH] [--close FRACTION] [--furnished FRACTION]
-                 [--room kitchen|living-room|bedroom|office|bathroom|corridor] [--no-photos]
-                 [--depth-exr] [--no-depth-png] [--sheet FILE.png]
-  camdepth eval --model M --data KIND:PATH [--preset nyu|kitti|none] [--min-depth A]
-                [--max-depth B] [--crop none|eigen|garg] [--limit N] [--device D]
-                [--longest-side N] [--constant-depth M] [--json F] [--markdown F]
-  camdepth consistency --model M --data KIND:PATH [--limit N] [--min-depth A] [--max-depth B]
-                       [--device D] [--json F] [--markdown F]
-  camdepth compare INVERSE_DEPTH.exr --reference DISPARITY.png
-  camdepth depth-stats --data [NAME=]KIND:PATH [--data ...] [--limit N] [--min-depth A]
-                       [--max-depth B] [--plot FILE.png] [--json F] [--markdown F] [--title T]
-  camdepth plot-training --log RUN/log.jsonl [--log ...] [--label NAME ...] --out FILE.png
-                         [--smooth N] [--title T]
-)";
 
 std::pair<int, int> parse_size(const std::string& s) {
   int w = 0, h = 0;
@@ -84,9 +57,6 @@ int devices() {
 }
 
 int predict(const Args& a) {
-  a.only({"f", "fx", "fy", "cx", "cy", "out", "model", "device", "format", "longest-side", "size",
-          "cache-dir", "outputs"});
-  if (a.positional.size() != 1) throw UsageError("predict takes exactly one IMAGE");
   const auto [fx, fy, cx, cy] = a.intrinsics();
   const Intrinsics k{fx, fy, cx, cy};
   const std::string out = a.need("out");
@@ -128,7 +98,6 @@ nlohmann::json read_json_file(const std::string& path) {
 }
 
 int model_init(const Args& a) {
-  a.only({"arch", "seed", "out"});
   const Architecture arch = Architecture::from_json(read_json_file(a.need("arch")));
   const double seed = a.number("seed");
   if (seed < 0) throw UsageError("--seed must be >= 0");
@@ -142,8 +111,6 @@ int model_init(const Args& a) {
 // Weights from elsewhere (FastDepth, with the names models/arch/fastdepth.json gives its
 // layers) wrapped with an architecture into a camdepth model file.
 int model_import(const Args& a) {
-  a.only({"arch", "out", "id", "version"});
-  if (a.positional.size() != 1) throw UsageError("model import takes one weight file");
   const std::string in = a.positional[0];
   const Architecture arch = Architecture::from_json(read_json_file(a.need("arch")));
   Model m = Model::with_weights(arch, read_safetensors(in).tensors, in);
@@ -156,8 +123,6 @@ int model_import(const Args& a) {
 }
 
 int model_info(const Args& a) {
-  a.only({"size"});
-  if (a.positional.size() != 1) throw UsageError("model info takes one model file");
   const Model m = Model::load(a.positional[0]);
   int w = 256, h = 192;
   if (a.has("size")) std::tie(w, h) = parse_size(a.get("size"));
@@ -171,31 +136,72 @@ int model_info(const Args& a) {
   return 0;
 }
 
-int run(int argc, char** argv) {
-  if (argc < 2) throw UsageError("no command");
-  const std::string cmd = argv[1];
-  if (cmd == "devices") {
-    if (argc > 2) throw UsageError("devices takes no arguments");
-    return devices();
-  }
-  if (cmd == "predict") return predict(Args(argc, argv, 2, {}));
-  if (cmd == "synth") return synth(Args(argc, argv, 2, {"depth-exr", "no-depth-png", "no-photos"}));
-  if (cmd == "eval") return eval(Args(argc, argv, 2, {}));
-  if (cmd == "consistency") return consistency(Args(argc, argv, 2, {}));
-  if (cmd == "depth-stats") return depth_stats(Args(argc, argv, 2, {}));
-  if (cmd == "plot-training") return plot_training(Args(argc, argv, 2, {}));
-  if (cmd == "compare") return compare(Args(argc, argv, 2, {}));
-  if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "init")
-    return model_init(Args(argc, argv, 3, {"f16"}));
-  if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "import")
-    return model_import(Args(argc, argv, 3, {"f16"}));
-  if (cmd == "model" && argc >= 3 && std::string(argv[2]) == "info")
-    return model_info(Args(argc, argv, 3, {}));
-  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
-    std::cout << kUsage;
-    return 0;
-  }
-  throw UsageError("unknown command '" + cmd + "'");
+Command predict_command() {
+  std::vector<Option> options = intrinsics_options();
+  const std::vector<Option> rest = {
+      {"out", "DIR", "where the maps go: DIR/<output>.<exr|png>", true},
+      {"model", "M.safetensors", "the model file ($CAMDEPTH_MODEL, else the shipped model)"},
+      device_option(),
+      {"format", "FORMAT", "the maps' format (exr)", false, false, {"exr", "png"}},
+      longest_side_option(),
+      {"size", "WxH", "the network's input size, fixed"},
+      cache_dir_option(),
+      {"outputs", "NAME,...",
+       "what to write: inverse_depth, depth, confidence, normals, preview, points "
+       "(inverse_depth,confidence,normals,preview)"}};
+  options.insert(options.end(), rest.begin(), rest.end());
+  return {"predict", "inverse depth, confidence and normals of one image",
+          "",        {{"IMAGE", "the image (PNG, JPEG, ...)"}},
+          options,   predict};
+}
+
+Command model_command() {
+  Command init{"init",
+               "a model with random weights",
+               "",
+               {},
+               {{"arch", "ARCH.json", "the architecture", true},
+                {"seed", "N", "the seed of the weights, >= 0", true},
+                {"out", "M.safetensors", "the model file to write", true},
+                {"f16", "", "store the weights as float16"}},
+               model_init};
+  Command import{"import",
+                 "a model file from pretrained weights (FastDepth) and an architecture",
+                 "The weights' names are those the architecture gives its layers; a weight that "
+                 "is missing or of the wrong shape is named in the error (exit code 3).",
+                 {{"WEIGHTS.safetensors", "the weights"}},
+                 {{"arch", "ARCH.json", "the architecture", true},
+                  {"out", "M.safetensors", "the model file to write", true},
+                  {"id", "ID", "the model's id (the architecture's name)"},
+                  {"version", "V", "the model's version (imported)"},
+                  {"f16", "", "store the weights as float16"}},
+                 model_import};
+  Command info{"info",
+               "a model file's id, parameters, FLOPs and architecture",
+               "",
+               {{"M.safetensors", "the model file"}},
+               {{"size", "WxH", "the input size the FLOPs are counted at (256x192)"}},
+               model_info};
+  return {"model", "make and inspect model files", "", {}, {}, {}, {init, import, info}};
+}
+
+Program camdepth_program() {
+  Command devices_command{"devices", "the OpenCL devices, with their indices", "", {},
+                          {},        [](const Args&) { return devices(); }};
+  return {
+      {"camdepth",
+       "camera-aware single-view depth: run a model, make and inspect models and data",
+       "camdepth runs a CAM-Conv model on the OpenCL devices of this machine (a GPU's "
+       "driver, or the CPU through PoCL), without the service. camdepthd is the service, "
+       "camdepth-client its client.",
+       {},
+       {},
+       {},
+       {devices_command, predict_command(), model_command(), synth_command(), eval_command(),
+        consistency_command(), compare_command(), depth_stats_command(), plot_training_command()}},
+      "0  ok\n1  runtime failure (device, I/O)\n2  usage or invalid input\n3  invalid model "
+      "file",
+      1};
 }
 
 }  // namespace
@@ -205,10 +211,7 @@ int main(int argc, char** argv) {
   // OpenCV reads and writes EXR only when asked to, before its first image call.
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   try {
-    return camdepth::cli::run(argc, argv);
-  } catch (const camdepth::cli::UsageError& e) {
-    std::cerr << "camdepth: " << e.what() << "\n" << camdepth::cli::kUsage;
-    return 2;
+    return camdepth::cli::run_program(camdepth::cli::camdepth_program(), argc, argv);
   } catch (const camdepth::Error& e) {
     std::cerr << "camdepth: " << e.what() << "\n";
     return camdepth::cli::exit_code(e.kind());

@@ -77,11 +77,7 @@ std::vector<double> moving_mean(const std::vector<double>& steps, const std::vec
   return out;
 }
 
-}  // namespace
-
 int plot_training(const Args& a) {
-  a.only({"log", "label", "out", "smooth", "title"});
-  if (!a.positional.empty()) throw UsageError("plot-training takes no positional arguments");
   const std::vector<std::string> logs = a.all("log"), labels = a.all("label");
   if (logs.empty()) throw UsageError("--log RUN/log.jsonl is required (repeat it to compare)");
   if (!labels.empty() && labels.size() != logs.size())
@@ -114,6 +110,21 @@ int plot_training(const Args& a) {
   std::cout << "wrote " << out << " (" << runs.size() << " runs, " << val.series.size()
             << " validation curves)\n";
   return 0;
+}
+
+}  // namespace
+
+Command plot_training_command() {
+  return {"plot-training",
+          "the loss and validation curves of training runs",
+          "",
+          {},
+          {{"log", "RUN/log.jsonl", "a run's log; repeat it to compare runs", true, true},
+           {"label", "NAME", "a run's name in the legend, one per --log", false, true},
+           {"out", "FILE.png", "the chart", true},
+           {"smooth", "N", "the loss is the mean over the last N steps (200)"},
+           {"title", "T", "the chart's title"}},
+          plot_training};
 }
 
 }  // namespace camdepth::cli

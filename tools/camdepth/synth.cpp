@@ -11,10 +11,9 @@
 #include "tools/camdepth/commands.h"
 
 namespace camdepth::cli {
+namespace {
 
 int synth(const Args& a) {
-  a.only({"out", "scenes", "views", "seed", "sizes", "f", "hfov", "pp", "spp", "threads",
-          "panorama", "close", "furnished", "room", "sheet"});
   const std::string out = a.need("out");
   data::WriteOptions write;
   write.depth_exr = a.flag("depth-exr");
@@ -96,6 +95,37 @@ int synth(const Args& a) {
   std::cout << "rendered " << count << " views into " << out << " in " << secs << " s ("
             << count / secs << " images/s)\n";
   return 0;
+}
+
+}  // namespace
+
+Command synth_command() {
+  return {"synth",
+          "render RGB-D views of procedural or furnished rooms into the generic: layout",
+          "A seed renders the same images on every machine and with either compiler.",
+          {},
+          {{"out", "DIR", "where the views go, in the generic: layout", true},
+           {"scenes", "N", "rooms to render (10)"},
+           {"views", "N", "views of each room (4)"},
+           {"seed", "S", "seed of the rooms and cameras, >= 0 (1)"},
+           {"sizes", "WxH,...", "image sizes to draw from"},
+           {"f", "MIN,MAX", "focal lengths in pixels to draw from"},
+           {"hfov", "MIN,MAX", "horizontal fields of view in degrees to draw from, below 179"},
+           {"pp", "JITTER", "principal point jitter, a fraction of the image size"},
+           {"spp", "N", "anti-aliasing: N x N rays per pixel, 1..8 (2)"},
+           {"threads", "N", "render threads (0: every core)"},
+           {"panorama", "WIDTH", "equirectangular panoramas this wide (>= 64) instead of views"},
+           {"close", "FRACTION", "the fraction of views that are close views of furniture, 0..1"},
+           {"furnished", "FRACTION",
+            "the fraction of rooms furnished from Sweet Home 3D's catalogue, 0..1"},
+           {"room", "KIND",
+            "furnish every room as one kind: kitchen, living-room, bedroom, office, bathroom or "
+            "corridor"},
+           {"no-photos", "", "procedural materials instead of photographs in furnished rooms"},
+           {"depth-exr", "", "also write depth as float EXR, in metres"},
+           {"no-depth-png", "", "no 16-bit depth PNG (needs --depth-exr)"},
+           {"sheet", "FILE.png", "a contact sheet of the first views beside their depth"}},
+          synth};
 }
 
 }  // namespace camdepth::cli
