@@ -137,7 +137,7 @@ gtest_discover_tests(test_wire DISCOVERY_TIMEOUT 60)
 
 # Debian's python3 (with python3-jsonschema and python3-yaml), not whichever is first on PATH.
 find_program(CAMDEPTH_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
-foreach(t daemon connections faults client_cli install)
+foreach(t daemon connections faults client_cli install scale_out)
   add_test(NAME server_${t}
            COMMAND ${CAMDEPTH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_${t}.py)
   set_tests_properties(server_${t} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT

@@ -5,7 +5,7 @@ packages=(
   build-essential cmake pkg-config clang-format clang-14 libclang-rt-14-dev
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libopencv-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libyaml-cpp-dev libpugixml-dev zlib1g-dev libzip-dev sweethome3d-furniture
-  libcli11-dev groff-base libgtest-dev libbenchmark-dev jq file
+  libcli11-dev groff-base nginx libgtest-dev libbenchmark-dev jq file
   python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
 )
 # libtorch is for training, reference tests and the libtorch comparison only; the engine never
