@@ -23,8 +23,10 @@ target_include_directories(camdepth_camera_info PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(camdepth_camera_info PUBLIC camdepth_client camdepth_io_codecs
                       PRIVATE yaml-cpp pugixml::pugixml nlohmann_json::nlohmann_json)
 
-add_executable(camdepth-client main.cpp)
-target_link_libraries(camdepth-client PRIVATE camdepth_cli camdepth_camera_info camdepth_client)
+# The command (not the library) reads cameras and videos: OpenCV's videoio is its own.
+add_executable(camdepth-client main.cpp command.cpp stream.cpp)
+target_link_libraries(camdepth-client PRIVATE camdepth_cli camdepth_camera_info camdepth_client
+                      opencv_videoio opencv_imgcodecs)
 set_target_properties(camdepth-client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 install(TARGETS camdepth_client EXPORT camdepthTargets

@@ -18,36 +18,11 @@
 #include "cli/command_line.h"
 #include "client/camera_info.h"
 #include "client/client.h"
+#include "client/command.h"
 #include "io/image_header.h"
 
 namespace camdepth::cli {
 namespace {
-
-constexpr int kServerError = 1, kBadInput = 2, kNoConnection = 3, kWriteError = 4;
-
-std::string read_token_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(path + ": cannot read the token file");
-  std::string token;
-  std::getline(in, token);
-  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
-  return token;
-}
-
-std::unique_ptr<Client> connect(const Args& a) {
-  ClientOptions o;
-  const char* env = std::getenv("CAMDEPTH_SERVER");
-  o.url = a.get("server", env && *env ? env : o.url);
-  if (a.has("token-file")) o.token = read_token_file(a.get("token-file"));
-  if (a.has("ca-file")) o.ca_file = a.get("ca-file");
-  if (a.has("timeout")) o.timeout_s = a.number("timeout");
-  std::unique_ptr<Client> c;
-  const Status s = Client::Create(o, &c);
-  if (!s.ok()) throw UsageError(s.message());
-  return c;
-}
-
-int status_exit(const Status& s) { return s.http_status == 0 ? kNoConnection : kServerError; }
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -55,34 +30,6 @@ std::string read_file(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// The camera of the command line: a calibration file's comes with the image size it is for.
-CalibratedCamera camera(const Args& a) {
-  if (a.has("camera-info")) {
-    if (a.has("f") || a.has("fx") || a.has("cx"))
-      throw UsageError("give --camera-info or --f/--cx/--cy, not both");
-    try {
-      return read_camera_info(a.get("camera-info"));
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());
-    }
-  }
-  const auto [fx, fy, cx, cy] = a.intrinsics();
-  return {{fx, fy, cx, cy}, 0, 0};
-}
-
-// Writes the server's files as they came: no re-encoding.
-bool write_outputs(const PredictResult& r, const std::filesystem::path& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return false;
-  for (const auto& [name, file] : r.outputs) {
-    std::ofstream out(dir / (name + "." + file.format), std::ios::binary);
-    out.write(file.bytes.data(), static_cast<std::streamsize>(file.bytes.size()));
-    if (!out) return false;
-  }
-  return true;
 }
 
 class Progress {
@@ -201,18 +148,6 @@ int model(const Args& a) {
   return 0;
 }
 
-// Every command talks to a server; these say which and how.
-std::vector<Option> connection_options(bool with_token) {
-  std::vector<Option> o = {
-      {"server", "URL",
-       "the server: http://HOST[:PORT], or https://HOST[:PORT] for TLS ($CAMDEPTH_SERVER, else "
-       "http://127.0.0.1:8080)"},
-      {"ca-file", "PEM", "trust these CA certificates for https (the system's)"},
-      {"timeout", "S", "seconds to wait for the server"}};
-  if (with_token) o.push_back({"token-file", "FILE", "the bearer token's file (its first line)"});
-  return o;
-}
-
 Command predict_command() {
   std::vector<Option> options = intrinsics_options();
   const std::vector<Option> rest = {
@@ -252,7 +187,8 @@ Program client_program() {
              {},
              connection_options(false),
              health},
-            {"model", "the server's model, as JSON", "", {}, connection_options(true), model}}},
+            {"model", "the server's model, as JSON", "", {}, connection_options(true), model},
+            stream_command()}},
           "0  ok\n1  the server refused or failed at least one image\n2  usage or invalid local "
           "input (arguments, camera info, unreadable image)\n3  no connection to the server\n4  an "
           "output could not be written",

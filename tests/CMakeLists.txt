@@ -135,13 +135,17 @@ add_executable(test_wire test_wire.cpp)
 target_link_libraries(test_wire PRIVATE camdepth_proto GTest::gtest_main)
 gtest_discover_tests(test_wire DISCOVERY_TIMEOUT 60)
 
+# A video for camdepth-client stream's test.
+add_executable(make_video make_video.cpp)
+target_link_libraries(make_video PRIVATE opencv_videoio opencv_imgproc)
+
 # Debian's python3 (with python3-jsonschema and python3-yaml), not whichever is first on PATH.
 find_program(CAMDEPTH_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 foreach(t daemon connections faults client_cli install scale_out)
   add_test(NAME server_${t}
            COMMAND ${CAMDEPTH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_${t}.py)
   set_tests_properties(server_${t} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT
-    "CAMDEPTHD=$<TARGET_FILE:camdepthd>;CAMDEPTH_CLIENT=$<TARGET_FILE:camdepth-client>;SOURCE_DIR=${CMAKE_SOURCE_DIR};SHIPPED_MODEL=${CAMDEPTH_SHIPPED_MODEL};SHIPPED_MODEL_ID=${CAMDEPTH_SHIPPED_MODEL_ID};BUILD_DIR=${CMAKE_BINARY_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/server_${t};KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/kernel-cache;PYTHONDONTWRITEBYTECODE=1")
+    "CAMDEPTHD=$<TARGET_FILE:camdepthd>;CAMDEPTH_CLIENT=$<TARGET_FILE:camdepth-client>;MAKE_VIDEO=$<TARGET_FILE:make_video>;SOURCE_DIR=${CMAKE_SOURCE_DIR};SHIPPED_MODEL=${CAMDEPTH_SHIPPED_MODEL};SHIPPED_MODEL_ID=${CAMDEPTH_SHIPPED_MODEL_ID};BUILD_DIR=${CMAKE_BINARY_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/server_${t};KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/kernel-cache;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 
 # The Debian package: of this tree when it is a Release tree for /usr (as CI's), else of a

@@ -7,7 +7,7 @@ include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
 # program|section|commands (";"-free: "," between commands, "/" between a group and its own)
 set(programs "${CAMDEPTH}|1|devices,predict,model/init,model/import,model/info,synth,eval,consistency,compare,depth-stats,plot-training"
-             "${CLIENT}|1|predict,health,model"
+             "${CLIENT}|1|predict,health,model,stream"
              "${DAEMON}|8|")
 if(TRAIN)
   list(APPEND programs "${TRAIN}|1|")

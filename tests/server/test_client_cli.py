@@ -1,6 +1,8 @@
 """camdepth-client as a user runs it, against the real daemon: many images with concurrency,
-intrinsics from flags and from ROS and OpenCV calibration files, and its exit codes."""
+intrinsics from flags and from ROS and OpenCV calibration files, a video streamed, and its exit
+codes."""
 import os
+import re
 import subprocess
 import unittest
 
@@ -138,6 +140,45 @@ camera_matrix: !!opencv-matrix
         code, text = run("model", env={"CAMDEPTH_SERVER": self.server})
         self.assertEqual(code, 0, text)
         self.assertIn('"id":"%s"' % MODEL_ID, text)
+
+    def test_stream_of_a_video(self):
+        video = os.path.join(WORK_DIR, "stream.avi")
+        subprocess.run([os.environ["MAKE_VIDEO"], video, "9", "176", "144"], check=True)
+        out = os.path.join(WORK_DIR, "stream")
+        code, text = run("stream", video, "--f", "160", "--cx", "88", "--cy", "72", "--out", out,
+                         "--in-flight", "3", "--outputs", "inverse_depth,preview", "--format",
+                         "png", "--server", self.server)
+        self.assertEqual(code, 0, text)
+        self.assertEqual(sorted(os.listdir(out)), [f"{i:06d}" for i in range(9)])
+        for i in range(9):
+            with open(os.path.join(out, f"{i:06d}", "inverse_depth.png"), "rb") as f:
+                self.assertEqual(png_info(f.read())[:3], (176, 144, 16))
+        m = re.search(r"9 frames read, 9 answered, 0 failed, 0 dropped; ([\d.]+) frames/s; "
+                      r"latency p50 ([\d.]+) ms, p95 ([\d.]+) ms, max ([\d.]+) ms", text)
+        self.assertTrue(m, text)
+        fps, p50, p95, top = map(float, m.groups())
+        self.assertGreater(fps, 0)
+        self.assertTrue(0 < p50 <= p95 <= top, text)
+        # --max-frames stops early; a camera-info file for another size refuses every frame.
+        code, text = run("stream", video, "--f", "160", "--cx", "88", "--cy", "72",
+                         "--max-frames", "2", "--server", self.server)
+        self.assertEqual(code, 0, text)
+        self.assertIn("2 frames read, 2 answered", text)
+        calibration = self.write("other-size.yaml", "image_width: 640\nimage_height: 400\n"
+                                 "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [500, 0, 319.5, "
+                                 "0, 500, 199.5, 0, 0, 1]\n")
+        code, text = run("stream", video, "--camera-info", calibration, "--max-frames", "2",
+                         "--server", self.server)
+        self.assertEqual(code, 2, text)
+        self.assertIn("0 answered, 2 failed", text)
+        # Sources that are not there, and a server that is not there.
+        code, text = run("stream", os.path.join(WORK_DIR, "missing.avi"), "--f", "1", "--cx", "1",
+                         "--cy", "1", "--server", self.server)
+        self.assertEqual(code, 2, text)
+        self.assertIn("no such camera or file", text)
+        code, text = run("stream", video, "--f", "160", "--cx", "88", "--cy", "72",
+                         "--max-frames", "1", "--server", "http://127.0.0.1:1")
+        self.assertEqual(code, 3, text)
 
     def test_exit_codes(self):
         out = os.path.join(WORK_DIR, "codes")
