@@ -194,6 +194,150 @@ paths:
                 type: string
         "429":
           $ref: "#/components/responses/RateLimited"
+  /v2:
+    get:
+      operationId: v2Server
+      summary: "Open Inference Protocol (KServe v2): the server's metadata."
+      security:
+        - {}
+      responses:
+        "200":
+          description: The server's name, version and protocol extensions.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/V2ServerMetadata"
+        "429":
+          $ref: "#/components/responses/RateLimited"
+  /v2/health/live:
+    get:
+      operationId: v2Live
+      summary: "Open Inference Protocol: 200 (empty body) while the process answers HTTP."
+      security:
+        - {}
+      responses:
+        "200":
+          $ref: "#/components/responses/V2HealthTrue"
+  /v2/health/ready:
+    get:
+      operationId: v2Ready
+      summary: "Open Inference Protocol: 200 once ready (as /v1/health/ready), else 400, as the
+        protocol has it; both with an empty body."
+      security:
+        - {}
+      responses:
+        "200":
+          $ref: "#/components/responses/V2HealthTrue"
+        "400":
+          $ref: "#/components/responses/V2HealthFalse"
+  /v2/models/camdepth:
+    get:
+      operationId: v2Model
+      summary: "Open Inference Protocol: the model's metadata, its input and output tensors."
+      responses:
+        "200":
+          description: The model camdepth.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/V2ModelMetadata"
+        "401":
+          $ref: "#/components/responses/V2Unauthorized"
+        "429":
+          $ref: "#/components/responses/RateLimited"
+        "503":
+          $ref: "#/components/responses/V2Unavailable"
+  /v2/models/camdepth/ready:
+    get:
+      operationId: v2ModelReady
+      summary: "Open Inference Protocol: 200 once the model is ready, else 400; empty bodies."
+      security:
+        - {}
+      responses:
+        "200":
+          $ref: "#/components/responses/V2HealthTrue"
+        "400":
+          $ref: "#/components/responses/V2HealthFalse"
+  /v2/models/camdepth/infer:
+    post:
+      operationId: v2Infer
+      summary: "Open Inference Protocol: inverse depth, confidence and normals of N images."
+      description: |
+        Inputs: `image`, UINT8 `[N,H,W,3]` (RGB, row-major) or BYTES `[N]` of encoded images
+        (PNG, JPEG, ... of one size), and `intrinsics`, FP32 `[N,4]` (fx, fy, cx, cy in pixels
+        of the image, pixel centres at i + 0.5). N is at most max_batch (`GET /v1/model`).
+        Outputs (all three unless `outputs` names some): `inverse_depth` FP32 `[N,H,W]` (1/m),
+        `confidence` FP32 `[N,H,W]` (0..1), `normals` FP32 `[N,H,W,3]` (camera frame, x right,
+        y down, z forward).
+
+        Tensors are JSON `data` (flat or nested, row-major; BYTES elements as base64 strings)
+        or, with the binary tensor data extension, bytes after the JSON header: the header's
+        length is `Inference-Header-Content-Length`, each binary input says its
+        `parameters.binary_data_size`, in the order of `inputs` (BYTES elements: a 4-byte
+        little-endian length, then the bytes; numbers little-endian). An output with
+        `parameters.binary_data: true` (or every output, with the request's
+        `parameters.binary_data_output: true`) comes the same way: the response is then
+        `application/octet-stream`, its JSON header as long as its
+        `Inference-Header-Content-Length`, the tensors' float32 bytes after it in the order of
+        `outputs`.
+
+        Errors are `{"error": "..."}`, except those the HTTP layer answers before the request
+        is read (a body over max_body_bytes, 413; the connection limits; the rate limit), which
+        are problems as on every path.
+      parameters:
+        - $ref: "#/components/parameters/Deadline"
+        - $ref: "#/components/parameters/RequestId"
+        - name: Inference-Header-Content-Length
+          in: header
+          description: The length of the JSON header when binary tensors follow it.
+          schema:
+            type: integer
+            minimum: 0
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: "#/components/schemas/V2InferRequest"
+          application/octet-stream:
+            schema:
+              type: string
+              format: binary
+              description: The JSON header (V2InferRequest), then the binary tensors.
+      responses:
+        "200":
+          description: The output tensors.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/V2InferResponse"
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
+                description: The JSON header (V2InferResponse), then the binary tensors.
+        "400":
+          $ref: "#/components/responses/V2Error"
+        "401":
+          $ref: "#/components/responses/V2Unauthorized"
+        "413":
+          description: The body is over max_body_bytes (a problem), or an image is over
+            max_pixels or max_side.
+          content:
+            application/problem+json:
+              schema:
+                $ref: "#/components/schemas/Problem"
+            application/json:
+              schema:
+                $ref: "#/components/schemas/V2Error"
+        "422":
+          $ref: "#/components/responses/V2Error"
+        "429":
+          $ref: "#/components/responses/RateLimited"
+        "503":
+          $ref: "#/components/responses/V2Unavailable"
+        "504":
+          $ref: "#/components/responses/V2Error"
 components:
   securitySchemes:
     bearer:
@@ -298,7 +442,182 @@ components:
         application/problem+json:
           schema:
             $ref: "#/components/schemas/Problem"
+    V2Error:
+      description: An Open Inference Protocol error.
+      content:
+        application/json:
+          schema:
+            $ref: "#/components/schemas/V2Error"
+    V2Unauthorized:
+      description: The bearer token is missing or wrong.
+      headers:
+        WWW-Authenticate:
+          schema:
+            type: string
+      content:
+        application/json:
+          schema:
+            $ref: "#/components/schemas/V2Error"
+    V2Unavailable:
+      description: The queue is full, the model is not ready yet, or the service is shutting down.
+      headers:
+        Retry-After:
+          $ref: "#/components/headers/RetryAfter"
+      content:
+        application/json:
+          schema:
+            $ref: "#/components/schemas/V2Error"
+    V2HealthTrue:
+      description: True (an empty body).
+      content:
+        text/plain:
+          schema:
+            type: string
+            maxLength: 0
+    V2HealthFalse:
+      description: False (an empty body).
+      content:
+        text/plain:
+          schema:
+            type: string
+            maxLength: 0
   schemas:
+    V2Error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: string
+    V2ServerMetadata:
+      type: object
+      required: [name, version, extensions]
+      properties:
+        name:
+          type: string
+        version:
+          type: string
+        extensions:
+          type: array
+          items:
+            type: string
+    V2TensorMetadata:
+      type: object
+      required: [name, datatype, shape]
+      properties:
+        name:
+          type: string
+        datatype:
+          type: string
+        shape:
+          type: array
+          items:
+            type: integer
+            minimum: -1
+    V2ModelMetadata:
+      type: object
+      required: [name, versions, platform, inputs, outputs]
+      properties:
+        name:
+          const: camdepth
+        versions:
+          type: array
+          items:
+            type: string
+        platform:
+          type: string
+        inputs:
+          type: array
+          items:
+            $ref: "#/components/schemas/V2TensorMetadata"
+        outputs:
+          type: array
+          items:
+            $ref: "#/components/schemas/V2TensorMetadata"
+    V2InferRequest:
+      type: object
+      required: [inputs]
+      properties:
+        id:
+          type: string
+        parameters:
+          type: object
+          properties:
+            binary_data_output:
+              type: boolean
+        inputs:
+          type: array
+          items:
+            type: object
+            required: [name, shape, datatype]
+            properties:
+              name:
+                enum: [image, intrinsics]
+              shape:
+                type: array
+                items:
+                  type: integer
+                  minimum: 1
+              datatype:
+                enum: [UINT8, BYTES, FP32]
+              parameters:
+                type: object
+                properties:
+                  binary_data_size:
+                    type: integer
+                    minimum: 0
+              data:
+                type: array
+        outputs:
+          type: array
+          items:
+            type: object
+            required: [name]
+            properties:
+              name:
+                enum: [inverse_depth, confidence, normals]
+              parameters:
+                type: object
+                properties:
+                  binary_data:
+                    type: boolean
+    V2InferResponse:
+      type: object
+      required: [model_name, outputs]
+      properties:
+        model_name:
+          const: camdepth
+        model_version:
+          type: string
+        id:
+          type: string
+        outputs:
+          type: array
+          items:
+            type: object
+            required: [name, datatype, shape]
+            properties:
+              name:
+                enum: [inverse_depth, confidence, normals]
+              datatype:
+                const: FP32
+              shape:
+                type: array
+                minItems: 3
+                maxItems: 4
+                items:
+                  type: integer
+                  minimum: 1
+              parameters:
+                type: object
+                required: [binary_data_size]
+                properties:
+                  binary_data_size:
+                    type: integer
+                    minimum: 0
+              data:
+                type: array
+                items:
+                  type: number
     OutputName:
       type: string
       enum: [inverse_depth, depth, confidence, normals, points, preview]

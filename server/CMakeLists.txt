@@ -6,7 +6,7 @@ target_include_directories(camdepth_http PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(camdepth_http PUBLIC camdepth_proto camdepth_httplib OpenSSL::SSL
                       OpenSSL::Crypto Threads::Threads)
 
-add_executable(camdepthd main.cpp config.cpp heap.cpp metrics.cpp predict_request.cpp
+add_executable(camdepthd main.cpp config.cpp heap.cpp metrics.cpp open_inference.cpp predict_request.cpp
                scheduler.cpp service.cpp systemd.cpp)
 target_link_libraries(camdepthd PRIVATE camdepth_cli camdepth_http camdepth_engine camdepth_io)
 set_target_properties(camdepthd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -210,9 +210,7 @@ PredictRequest parse_predict(const HttpRequest& r) {
   return p;
 }
 
-namespace {
-
-void check_size(int w, int h, const Limits& limits) {
+void check_image_size(int w, int h, const Limits& limits) {
   if (w > limits.max_side || h > limits.max_side ||
       static_cast<long long>(w) * h > limits.max_pixels)
     throw HttpError(413, "too-large", "Content Too Large",
@@ -221,11 +219,17 @@ void check_size(int w, int h, const Limits& limits) {
                         " pixels and " + std::to_string(limits.max_side) + " per side");
 }
 
-}  // namespace
+void check_intrinsics(const Intrinsics& k, int w, int h, const Limits& limits) {
+  try {
+    validate_intrinsics(k, w, h, limits);
+  } catch (const Error& e) {
+    throw HttpError(422, "invalid-intrinsics", "Invalid intrinsics", e.what());
+  }
+}
 
 void check_declared_size(const PredictRequest& req, const Limits& limits) {
   const cv::Size declared = io::declared_size(req.image);
-  check_size(declared.width, declared.height, limits);
+  check_image_size(declared.width, declared.height, limits);
 }
 
 cv::Mat decode_image(const PredictRequest& req, const Limits& limits) {
@@ -235,12 +239,8 @@ cv::Mat decode_image(const PredictRequest& req, const Limits& limits) {
   } catch (const Error& e) {
     throw HttpError(400, "undecodable-image", "Undecodable image", e.what());
   }
-  check_size(image.cols, image.rows, limits);
-  try {
-    validate_intrinsics(req.k, image.cols, image.rows, limits);
-  } catch (const Error& e) {
-    throw HttpError(422, "invalid-intrinsics", "Invalid intrinsics", e.what());
-  }
+  check_image_size(image.cols, image.rows, limits);
+  check_intrinsics(req.k, image.cols, image.rows, limits);
   return image;
 }
 

@@ -29,6 +29,12 @@ PredictRequest parse_predict(const HttpRequest& r);
 // request waits for a place, and before anything is allocated for the image.
 void check_declared_size(const PredictRequest& req, const Limits& limits);
 
+// 413 for an image over max_pixels or max_side.
+void check_image_size(int width, int height, const Limits& limits);
+// 422 for intrinsics that do not fit an image of that size (f <= 0, the principal point far
+// outside).
+void check_intrinsics(const Intrinsics& k, int width, int height, const Limits& limits);
+
 // The image as 8-bit RGB: 400 for bytes that are no image, 413 over the limits, 422 for
 // intrinsics that do not fit it (f <= 0, the principal point far outside).
 cv::Mat decode_image(const PredictRequest& req, const Limits& limits);

@@ -80,7 +80,7 @@ std::vector<Route> Service::routes() {
   auto bind = [this](void (Service::*m)(const HttpRequest&, HttpResponse&)) {
     return [this, m](const HttpRequest& r, HttpResponse& res) { (this->*m)(r, res); };
   };
-  return {
+  std::vector<Route> routes = {
       {"POST", "/v1/predict", "predict", bind(&Service::predict)},
       {"POST", "/predict", "predict", bind(&Service::predict)},
       {"GET", "/v1/model", "model", bind(&Service::model)},
@@ -88,6 +88,8 @@ std::vector<Route> Service::routes() {
       {"GET", "/v1/health/ready", "ready", bind(&Service::ready), false},
       {"GET", "/metrics", "metrics", bind(&Service::prometheus)},
   };
+  for (Route& r : v2_routes()) routes.push_back(std::move(r));
+  return routes;
 }
 
 void Service::authorize(const HttpRequest& r) const {
@@ -128,41 +130,32 @@ Clock::time_point Service::deadline_of(const HttpRequest& r, Clock::time_point a
   return arrival + std::chrono::milliseconds(ms);
 }
 
-void Service::predict(const HttpRequest& r, HttpResponse& res) {
-  const auto arrival = Clock::now();
-  authorize(r);
-  Scheduler& scheduler = ready_scheduler();
-  const Clock::time_point deadline = deadline_of(r, arrival);
-  const PredictRequest req = parse_predict(r);
-
-  const Limits limits = image_limits(config_);
-  check_declared_size(req, limits);
-  std::optional<Scheduler::Admission> admission;  // until the response is built
+void Service::admit(std::optional<Scheduler::Admission>& admission, Scheduler& s,
+                    Clock::time_point deadline) {
   try {
-    admission.emplace(scheduler, deadline);
+    admission.emplace(s, deadline);
   } catch (const DeadlineExceeded& e) {
     throw HttpError(504, "deadline-exceeded", "Deadline exceeded", e.what());
   }
-  std::optional<Scheduler::Arrival> arriving;
-  arriving.emplace(scheduler);  // until submitted: a worker may wait for this request's batch
-  cv::Mat image = decode_image(req, limits);
-  res.log_note = std::to_string(image.cols) + "x" + std::to_string(image.rows);
+}
 
-  std::future<JobResult> pending;
+std::future<JobResult> Service::submit_job(Scheduler& s, const cv::Mat& rgb, const Intrinsics& k,
+                                           Clock::time_point deadline) {
   try {
-    pending = scheduler.submit(image, req.k, deadline);
-    arriving.reset();
+    return s.submit(rgb, k, deadline);
   } catch (const QueueFull& e) {
     throw HttpError(503, "queue-full", "Service Unavailable", e.what(), retry_after());
   } catch (const NotAccepting& e) {
     throw HttpError(503, "unavailable", "Service Unavailable", e.what(), retry_after());
   }
+}
+
+JobResult Service::wait_job(std::future<JobResult>& pending, Clock::time_point deadline) {
   if (pending.wait_until(deadline) != std::future_status::ready)
     throw HttpError(504, "deadline-exceeded", "Deadline exceeded",
                     "no result within the request's deadline");
-  JobResult result;
   try {
-    result = pending.get();
+    return pending.get();
   } catch (const DeadlineExceeded& e) {
     throw HttpError(504, "deadline-exceeded", "Deadline exceeded", e.what());
   } catch (const Error& e) {
@@ -175,6 +168,27 @@ void Service::predict(const HttpRequest& r, HttpResponse& res) {
     if (e.kind() != ErrorKind::kInvalidArgument) throw;
     throw HttpError(422, "invalid-input", "Invalid input", e.what());
   }
+}
+
+void Service::predict(const HttpRequest& r, HttpResponse& res) {
+  const auto arrival = Clock::now();
+  authorize(r);
+  Scheduler& scheduler = ready_scheduler();
+  const Clock::time_point deadline = deadline_of(r, arrival);
+  const PredictRequest req = parse_predict(r);
+
+  const Limits limits = image_limits(config_);
+  check_declared_size(req, limits);
+  std::optional<Scheduler::Admission> admission;  // until the response is built
+  admit(admission, scheduler, deadline);
+  std::optional<Scheduler::Arrival> arriving;
+  arriving.emplace(scheduler);  // until submitted: a worker may wait for this request's batch
+  cv::Mat image = decode_image(req, limits);
+  res.log_note = std::to_string(image.cols) + "x" + std::to_string(image.rows);
+
+  std::future<JobResult> pending = submit_job(scheduler, image, req.k, deadline);
+  arriving.reset();
+  JobResult result = wait_job(pending, deadline);
 
   std::vector<io::EncodedOutput> encoded;
   for (const io::Output o : req.outputs)
