@@ -194,6 +194,27 @@ paths:
                 type: string
         "429":
           $ref: "#/components/responses/RateLimited"
+  /:
+    get:
+      operationId: viewer
+      summary: A web page to look at depth (self-contained, no other origin).
+      description: Pick or drop an image, give its intrinsics (presets, a field of view, or the
+        focal length of its EXIF), and see the depth with a scale bar in metres, confidence,
+        normals and a point cloud; download EXR, PNG and PLY. It calls /v1/model,
+        /v2/models/camdepth/infer and /v1/predict.
+      security:
+        - {}
+      responses:
+        "200":
+          description: The page.
+          headers:
+            Content-Security-Policy:
+              schema:
+                type: string
+          content:
+            text/html:
+              schema:
+                type: string
   /v2:
     get:
       operationId: v2Server

@@ -7,6 +7,7 @@
 #include "io/maps.h"
 #include "proto/wire.h"
 #include "server/predict_request.h"
+#include "server/viewer.h"
 
 namespace camdepth::server {
 namespace {
@@ -87,6 +88,7 @@ std::vector<Route> Service::routes() {
       {"GET", "/v1/health/live", "live", bind(&Service::live), false},
       {"GET", "/v1/health/ready", "ready", bind(&Service::ready), false},
       {"GET", "/metrics", "metrics", bind(&Service::prometheus)},
+      {"GET", "/", "viewer", bind(&Service::viewer)},
   };
   for (Route& r : v2_routes()) routes.push_back(std::move(r));
   return routes;
@@ -268,6 +270,15 @@ void Service::model(const HttpRequest& r, HttpResponse& res) {
       {"formats", {"exr", "png"}},
       {"devices",
        devices}}.dump();
+}
+
+void Service::viewer(const HttpRequest&, HttpResponse& res) {
+  res.content_type = "text/html; charset=utf-8";
+  // The page runs its own inline script and talks only to this daemon.
+  res.headers["Content-Security-Policy"] =
+      "default-src 'self'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+      "img-src 'self' blob: data:";
+  res.body = viewer_page();
 }
 
 void Service::live(const HttpRequest&, HttpResponse& res) { res.body = R"({"status":"live"})"; }

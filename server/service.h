@@ -36,6 +36,7 @@ class Service {
   void live(const HttpRequest& r, HttpResponse& res);
   void ready(const HttpRequest& r, HttpResponse& res);
   void prometheus(const HttpRequest& r, HttpResponse& res);
+  void viewer(const HttpRequest& r, HttpResponse& res);  // the web page (web/viewer.html)
 
   // The Open Inference Protocol (KServe v2): server/open_inference.cpp.
   void v2_server(const HttpRequest& r, HttpResponse& res);

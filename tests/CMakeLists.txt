@@ -141,7 +141,7 @@ target_link_libraries(make_video PRIVATE opencv_videoio opencv_imgproc)
 
 # Debian's python3 (with python3-jsonschema and python3-yaml), not whichever is first on PATH.
 find_program(CAMDEPTH_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
-foreach(t daemon connections faults client_cli install scale_out open_inference)
+foreach(t daemon connections faults client_cli install scale_out open_inference viewer)
   add_test(NAME server_${t}
            COMMAND ${CAMDEPTH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_${t}.py)
   set_tests_properties(server_${t} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT

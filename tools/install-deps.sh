@@ -5,7 +5,7 @@ packages=(
   build-essential cmake pkg-config clang-format clang-14 libclang-rt-14-dev
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libopencv-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libyaml-cpp-dev libpugixml-dev zlib1g-dev libzip-dev sweethome3d-furniture
-  libcli11-dev groff-base nginx libgtest-dev libbenchmark-dev jq file
+  libcli11-dev groff-base nginx chromium libgtest-dev libbenchmark-dev jq file
   python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
 )
 # libtorch is for training, reference tests and the libtorch comparison only; the engine never
@@ -42,4 +42,16 @@ if [ ! -s "$jar" ]; then
     tar -x -O ./usr/share/sweethome3d/sweethome3d.jar >"$work/sweethome3d.jar"
   "${sudo_cmd[@]}" install -m 0644 "$work/sweethome3d.jar" "$jar"
   echo "installed $jar (Sweet Home 3D's textures)" >&2
+fi
+
+# The browser test of the web page (tests/web): Debian's chromium (above), driven by
+# playwright-core from npm at the version tests/web/package-lock.json pins. Node and npm come
+# from Debian unless the machine has them already.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  [ "$updated" = 1 ] || "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+web=$(cd "$(dirname "$0")/../tests/web" && pwd)
+if [ ! -f "$web/node_modules/playwright-core/package.json" ]; then
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
 fi
