@@ -17,7 +17,7 @@ add_custom_command(
   COMMENT "Embedding the web viewer"
   VERBATIM)
 
-add_executable(camdepthd main.cpp config.cpp heap.cpp metrics.cpp open_inference.cpp predict_request.cpp
+add_executable(camdepthd main.cpp config.cpp heap.cpp infer_request.cpp metrics.cpp open_inference.cpp predict_request.cpp
                scheduler.cpp service.cpp systemd.cpp ${CAMDEPTH_VIEWER_CPP})
 target_link_libraries(camdepthd PRIVATE camdepth_cli camdepth_http camdepth_engine camdepth_io)
 set_target_properties(camdepthd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -14,7 +14,7 @@ seconds=$2
 shift 2
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=(architecture camera_info config http_request image_decode
-  predict_json safetensors)
+  infer_request predict_json safetensors)
 
 cmake -S "$root" -B "$dir" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCAMDEPTH_WERROR=ON -DCAMDEPTH_FUZZ=ON -DCAMDEPTH_BUILD_TESTS=OFF -DCAMDEPTH_BUILD_BENCH=OFF \

@@ -98,6 +98,49 @@ std::string json_body(const std::string& image) {
       .dump();
 }
 
+// The Open Inference Protocol's request in each of its forms: a header-length line, then the body.
+void infer_requests(const fs::path& dir, const std::string& png) {
+  using nlohmann::json;
+  const json k = {{"name", "intrinsics"},
+                  {"shape", {1, 4}},
+                  {"datatype", "FP32"},
+                  {"data", {5.6, 5.6, 3.5, 2.5}}};
+  json pixels = json::array();
+  for (int i = 0; i < 4 * 3 * 3; ++i) pixels.push_back(i * 7 % 256);
+  const json uint8 = {
+      {"name", "image"}, {"shape", {1, 3, 4, 3}}, {"datatype", "UINT8"}, {"data", pixels}};
+  write(
+      dir / "json-uint8.txt",
+      "\n" +
+          json{{"id", "42"}, {"inputs", {uint8, k}}, {"outputs", {{{"name", "normals"}}}}}.dump());
+  write(dir / "json-bytes.txt", "\n" + json{{"inputs",
+                                             {{{"name", "image"},
+                                               {"shape", {1}},
+                                               {"datatype", "BYTES"},
+                                               {"data", {proto::base64_encode(png)}}},
+                                              k}}}
+                                           .dump());
+  // Binary: the PNG as one BYTES element (its 4-byte little-endian length first), then the
+  // intrinsics as four little-endian floats.
+  const json header = {{"inputs",
+                        {{{"name", "image"},
+                          {"shape", {1}},
+                          {"datatype", "BYTES"},
+                          {"parameters", {{"binary_data_size", 4 + png.size()}}}},
+                         {{"name", "intrinsics"},
+                          {"shape", {1, 4}},
+                          {"datatype", "FP32"},
+                          {"parameters", {{"binary_data_size", 16}}}}}},
+                       {"parameters", {{"binary_data_output", true}}}};
+  const std::string text = header.dump();
+  std::string binary;
+  for (int b = 0; b < 4; ++b) binary += static_cast<char>(png.size() >> (8 * b) & 0xff);
+  binary += png;
+  const float floats[4] = {5.6f, 5.6f, 3.5f, 2.5f};
+  binary.append(reinterpret_cast<const char*>(floats), sizeof floats);
+  write(dir / "binary-bytes.txt", std::to_string(text.size()) + "\n" + text + binary);
+}
+
 void requests(const fs::path& out, const std::string& png) {
   const std::string body = json_body(png);
   write(out / "predict_json" / "plain.txt", "\n" + body);
@@ -106,6 +149,7 @@ void requests(const fs::path& out, const std::string& png) {
         "\n" + nlohmann::json{{"image", proto::base64_encode(png)},
                               {"intrinsics", {{"f", 5}, {"cx", 3}, {"cy", 2}}}}
                    .dump());
+  infer_requests(out / "infer_request", png);
   const fs::path http = out / "http_request";
   write(http / "live.txt", "GET /v1/health/live HTTP/1.1\r\nHost: localhost\r\n\r\n");
   write(http / "multipart.txt", multipart(png));
