@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "engine/hash.h"
 #include "engine/kernel_sources.h"
 
 namespace camdepth {
@@ -81,11 +82,6 @@ int preference(unsigned long t) {
   if (t & CL_DEVICE_TYPE_ACCELERATOR) return 1;
   if (t & CL_DEVICE_TYPE_CPU) return 2;
   return 3;
-}
-
-uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  return h;
 }
 
 std::string hex(uint64_t v) {

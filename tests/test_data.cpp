@@ -15,6 +15,7 @@
 #include "data/render/raytrace.h"
 #include "data/synth.h"
 #include "engine/error.h"
+#include "engine/hash.h"
 #include "eval/metrics.h"
 
 namespace camdepth::data {
@@ -62,15 +63,14 @@ TEST(Renderer, IsDeterministicAndGivesValidMaps) {
 
 // The colours exactly and the depth to 0.1 mm, in one number.
 uint64_t fingerprint(const SynthView& v) {
-  uint64_t h = 1469598103934665603ull;  // FNV-1a
-  auto mix = [&h](uint64_t byte) { h = (h ^ byte) * 1099511628211ull; };
+  std::string bytes;
   for (auto it = v.sample.rgb.begin<cv::Vec3b>(); it != v.sample.rgb.end<cv::Vec3b>(); ++it)
-    for (int c = 0; c < 3; ++c) mix((*it)[c]);
+    for (int c = 0; c < 3; ++c) bytes += static_cast<char>((*it)[c]);
   for (auto it = v.sample.depth.begin<float>(); it != v.sample.depth.end<float>(); ++it) {
     const auto tenth_mm = uint32_t(std::lround(std::max(0.f, *it) * 1e4f));
-    for (int b = 0; b < 4; ++b) mix((tenth_mm >> (8 * b)) & 0xff);
+    for (int b = 0; b < 4; ++b) bytes += static_cast<char>((tenth_mm >> (8 * b)) & 0xff);
   }
-  return h;
+  return fnv1a(bytes);
 }
 
 // A seed is a data set: the same images whichever compiler built the renderer (CI builds the
