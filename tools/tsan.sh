@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The scheduler, the connection table, the HTTP server and the daemon's Python tests under
+# The scheduler, the connection table, the HTTP server and the daemon's Python tests (the Open
+# Inference Protocol's included: one request there submits several images at once) under
 # ThreadSanitizer, in their own tree with only what they need built. A reported race, lock
 # inversion or thread leak ends the process with exit code 66, which fails the test.
 # usage: tools/tsan.sh BUILD_DIR
@@ -20,4 +21,4 @@ export TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1 \
 ignore_noninstrumented_modules=1 suppressions=$root/tools/tsan.supp"
 cd "$dir"
 ctest --output-on-failure -j"$(nproc)" \
-  -R '^(Scheduler\.|ConnectionTable\.|HttpServer\.|server_daemon$|server_connections$|server_faults$)'
+  -R '^(Scheduler\.|ConnectionTable\.|HttpServer\.|server_daemon$|server_connections$|server_faults$|server_open_inference$)'
