@@ -8,15 +8,9 @@
 namespace camdepth::cli {
 namespace {
 
-std::string joined(const std::vector<std::string>& words) {
+std::string joined(const std::vector<std::string>& words, const char* between = " ") {
   std::string out;
-  for (const std::string& w : words) out += (out.empty() ? "" : " ") + w;
-  return out;
-}
-
-std::string alternatives(const std::vector<std::string>& words) {
-  std::string out;
-  for (const std::string& w : words) out += (out.empty() ? "" : "|") + w;
+  for (const std::string& w : words) out += (out.empty() ? "" : between) + w;
   return out;
 }
 
@@ -63,8 +57,8 @@ void node_case(std::ostringstream& out, const std::string& path, const Command& 
     if (!o.hidden && !o.choices.empty())
       out << "        --" << o.name << ") COMPREPLY=($(compgen -W \"" << joined(o.choices)
           << "\" -- \"$cur\")); return ;;\n";
-  if (!paths.empty()) out << "        " << alternatives(paths) << ") _camdepth_files; return ;;\n";
-  if (!others.empty()) out << "        " << alternatives(others) << ") return ;;\n";
+  if (!paths.empty()) out << "        " << joined(paths, "|") << ") _camdepth_files; return ;;\n";
+  if (!others.empty()) out << "        " << joined(others, "|") << ") return ;;\n";
   out << "      esac ;;\n";
 }
 

@@ -145,23 +145,19 @@ void write_file(const std::string& path, const std::string& text) {
   if (!out.flush()) throw std::runtime_error(path + ": cannot write");
 }
 
+// Hidden options that write a file made from the program's declaration, then exit 0.
 void add_generators(CLI::App& app, const Program& program) {
-  app.add_option_function<std::string>(
-         "--generate-man-page",
-         [&program](const std::string& path) {
-           write_file(path, man_page(program));
-           throw CLI::Success();
-         },
-         "write the man page")
-      ->group("");
-  app.add_option_function<std::string>(
-         "--generate-bash-completion",
-         [&program](const std::string& path) {
-           write_file(path, bash_completion(program));
-           throw CLI::Success();
-         },
-         "write the bash completion")
-      ->group("");
+  const std::pair<const char*, std::string (*)(const Program&)> generators[] = {
+      {"--generate-man-page", man_page}, {"--generate-bash-completion", bash_completion}};
+  for (const auto& [flag, make] : generators)
+    app.add_option_function<std::string>(
+           flag,
+           [&program, make = make](const std::string& path) {
+             write_file(path, make(program));
+             throw CLI::Success();
+           },
+           "write the generated file")
+        ->group("");
 }
 
 int usage_failure(const std::string& where, const std::string& message) {

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 
 namespace camdepth::cli {
 namespace {
@@ -28,6 +29,32 @@ std::vector<Option> connection_options(bool with_token) {
       {"timeout", "S", "seconds to wait for the server"}};
   if (with_token) o.push_back({"token-file", "FILE", "the bearer token's file (its first line)"});
   return o;
+}
+
+std::vector<Option> request_options() {
+  std::vector<Option> o = intrinsics_options();
+  o.push_back({"camera-info", "FILE",
+               "the camera's calibration (ROS camera_info YAML or JSON) instead of --f/--cx/--cy; "
+               "scaled to an image that is the calibrated size resized, refused for any other "
+               "size"});
+  o.push_back({"outputs", "NAME,...",
+               "what to ask for: inverse_depth, depth, confidence, normals, points, preview (the "
+               "server's default)"});
+  o.push_back({"format", "FORMAT", "the maps' format (exr)", false, false, {"exr", "png"}});
+  o.push_back({"deadline-ms", "MS",
+               "each request's deadline in milliseconds, 1..3600000 (lowers the server's)"});
+  return o;
+}
+
+PredictOptions predict_options(const Args& a) {
+  PredictOptions options;
+  options.format = a.get("format", "exr");
+  if (a.has("outputs")) {
+    std::stringstream list(a.get("outputs"));
+    for (std::string n; std::getline(list, n, ',');) options.outputs.push_back(n);
+  }
+  if (a.has("deadline-ms")) options.deadline_ms = a.integer("deadline-ms", 1, 3600000);
+  return options;
 }
 
 std::unique_ptr<Client> connect(const Args& a) {

@@ -17,7 +17,12 @@ constexpr int kServerError = 1, kBadInput = 2, kNoConnection = 3, kWriteError = 
 
 // --server, --ca-file, --timeout (and --token-file) of every command.
 std::vector<Option> connection_options(bool with_token);
-// A client for those options; a bad URL or token file is a UsageError.
+// The camera (--f/--fx/--fy/--cx/--cy or --camera-info) and what to ask the server for
+// (--outputs, --format, --deadline-ms): the options predict and stream share.
+std::vector<Option> request_options();
+// The PredictOptions those give.
+PredictOptions predict_options(const Args& a);
+// A client for connection_options; a bad URL or token file is a UsageError.
 std::unique_ptr<Client> connect(const Args& a);
 // The exit code of a failed call: no response is 3, an answer refusing it 1.
 int status_exit(const Status& s);

@@ -83,15 +83,7 @@ Outcome predict_one(Client& client, const std::string& path, const CalibratedCam
 int predict(const Args& a) {
   const CalibratedCamera cam = camera(a);
   const std::filesystem::path out = a.need("out");
-  PredictOptions options;
-  options.format = a.get("format", "exr");
-  if (options.format != "exr" && options.format != "png")
-    throw UsageError("--format is exr or png");
-  if (a.has("outputs")) {
-    std::stringstream s(a.get("outputs"));
-    for (std::string n; std::getline(s, n, ',');) options.outputs.push_back(n);
-  }
-  if (a.has("deadline-ms")) options.deadline_ms = a.integer("deadline-ms", 1, 3600000);
+  const PredictOptions options = predict_options(a);
   const int concurrency = a.has("concurrency") ? a.integer("concurrency", 1, 256) : 4;
   // Two images with one name would write into one folder: refuse before sending anything.
   std::set<std::string> stems;
@@ -149,21 +141,10 @@ int model(const Args& a) {
 }
 
 Command predict_command() {
-  std::vector<Option> options = intrinsics_options();
-  const std::vector<Option> rest = {
-      {"camera-info", "FILE",
-       "the camera's calibration (ROS camera_info YAML or JSON) instead of --f/--cx/--cy; "
-       "scaled to an image that is the calibrated size resized, refused for any other size"},
-      {"out", "DIR", "where the outputs go", true},
-      {"outputs", "NAME,...",
-       "what to ask for: inverse_depth, depth, confidence, normals, points, preview (the "
-       "server's default)"},
-      {"format", "FORMAT", "the maps' format (exr)", false, false, {"exr", "png"}},
-      {"concurrency", "N", "images in flight at once, 1..256 (4)"},
-      {"deadline-ms", "MS",
-       "this request's deadline in milliseconds, 1..3600000 (lowers the server's)"}};
-  options.insert(options.end(), rest.begin(), rest.end());
-  for (Option& o : connection_options(true)) options.push_back(o);
+  std::vector<Option> options = request_options();
+  options.push_back({"out", "DIR", "where the outputs go", true});
+  options.push_back({"concurrency", "N", "images in flight at once, 1..256 (4)"});
+  for (const Option& o : connection_options(true)) options.push_back(o);
   return {"predict",
           "send images to the server, write what it answers",
           "The outputs of IMAGE go to DIR/<IMAGE's name without extension>/<output>.<exr|png|ply>, "

@@ -187,12 +187,7 @@ int stream(const Args& a) {
   const std::string source = a.positional.at(0);
   StreamSettings s;
   s.camera = camera(a);
-  s.options.format = a.get("format", "exr");
-  if (a.has("outputs")) {
-    std::stringstream list(a.get("outputs"));
-    for (std::string n; std::getline(list, n, ',');) s.options.outputs.push_back(n);
-  }
-  if (a.has("deadline-ms")) s.options.deadline_ms = a.integer("deadline-ms", 1, 3600000);
+  s.options = predict_options(a);
   s.encoding = "." + a.get("encoding", "png");
   s.out = a.get("out");
   const int in_flight = a.has("in-flight") ? a.integer("in-flight", 1, 64) : 2;
@@ -236,16 +231,9 @@ int stream(const Args& a) {
 }  // namespace
 
 Command stream_command() {
-  std::vector<Option> options = intrinsics_options();
+  std::vector<Option> options = request_options();
   const std::vector<Option> rest = {
-      {"camera-info", "FILE",
-       "the camera's calibration (ROS camera_info YAML or JSON) instead of --f/--cx/--cy; "
-       "scaled to frames that are the calibrated size resized"},
       {"out", "DIR", "write each frame's maps under DIR/<frame number>/ (nothing written without)"},
-      {"outputs", "NAME,...",
-       "what to ask for: inverse_depth, depth, confidence, normals, points, preview (the "
-       "server's default)"},
-      {"format", "FORMAT", "the maps' format (exr)", false, false, {"exr", "png"}},
       {"encoding",
        "FORMAT",
        "how frames are sent: lossless png, or jpg, smaller (png)",
@@ -255,8 +243,7 @@ Command stream_command() {
       {"in-flight", "N", "frames sent and not yet answered at most, 1..64 (2)"},
       {"max-frames", "N", "stop after N frames (a camera streams until Ctrl-C)"},
       {"drop", "",
-       "drop a frame when N are in flight instead of waiting (the default for a camera)"},
-      {"deadline-ms", "MS", "each frame's deadline in milliseconds (lowers the server's)"}};
+       "drop a frame when N are in flight instead of waiting (the default for a camera)"}};
   options.insert(options.end(), rest.begin(), rest.end());
   for (const Option& o : connection_options(true)) options.push_back(o);
   return {"stream",

@@ -25,6 +25,19 @@ SAMPLE = os.path.join(SOURCE_DIR, "tools", "data", "sample.png")
 CACHE_DIR = os.environ.get("KERNEL_CACHE", os.path.join(WORK_DIR, "kernel-cache"))
 
 
+def request(port, method, path, body=None, headers=None, timeout=120, tls=None):
+    """One request to 127.0.0.1:port (HTTPS with the ssl.SSLContext tls): (status, headers with
+    lower-case names, body bytes)."""
+    c = (http.client.HTTPSConnection("127.0.0.1", port, timeout=timeout, context=tls) if tls else
+         http.client.HTTPConnection("127.0.0.1", port, timeout=timeout))
+    try:
+        c.request(method, path, body=body, headers=headers or {})
+        r = c.getresponse()
+        return r.status, {k.lower(): v for k, v in r.getheaders()}, r.read()
+    finally:
+        c.close()
+
+
 class Daemon:
     """camdepthd on a free port of 127.0.0.1, with the shipped model (model=None: the
     binary's own default). tls: an ssl.SSLContext to speak HTTPS with (the daemon's flags
@@ -64,15 +77,7 @@ class Daemon:
 
     def request(self, method, path, body=None, headers=None, timeout=120):
         """(status, headers with lower-case names, body bytes)."""
-        c = (http.client.HTTPSConnection("127.0.0.1", self.port, timeout=timeout,
-                                         context=self.tls) if self.tls else
-             http.client.HTTPConnection("127.0.0.1", self.port, timeout=timeout))
-        try:
-            c.request(method, path, body=body, headers=headers or {})
-            r = c.getresponse()
-            return r.status, {k.lower(): v for k, v in r.getheaders()}, r.read()
-        finally:
-            c.close()
+        return request(self.port, method, path, body, headers, timeout, self.tls)
 
     def terminate(self, timeout=60):
         self.proc.send_signal(signal.SIGTERM)

@@ -2,7 +2,6 @@
 deploy/nginx/camdepth.conf, run by Debian's nginx on loopback; requests go through nginx while one
 daemon is killed mid-run, and every request still gets the answer a daemon gives directly.
 Also checks deploy/kubernetes/camdepth.yaml against the daemon's endpoints, port and limits."""
-import http.client
 import json
 import os
 import re
@@ -16,7 +15,7 @@ import unittest
 
 import yaml
 
-from daemon import SOURCE_DIR, WORK_DIR, Contract, Daemon, multipart, png_rgb
+from daemon import SOURCE_DIR, WORK_DIR, Contract, Daemon, multipart, png_rgb, request
 
 CONTRACT = Contract()
 NGINX = shutil.which("nginx") or "/usr/sbin/nginx"
@@ -77,16 +76,6 @@ class Nginx:
         code = self.proc.wait(30)
         self.proc.stderr.close()
         return code
-
-
-def request(port, method, path, body=None, headers=None):
-    c = http.client.HTTPConnection("127.0.0.1", port, timeout=120)
-    try:
-        c.request(method, path, body=body, headers=headers or {})
-        r = c.getresponse()
-        return r.status, {k.lower(): v for k, v in r.getheaders()}, r.read()
-    finally:
-        c.close()
 
 
 def predict_body(seed):
