@@ -14,6 +14,11 @@ if(TARGET camdepth_train)
                  torch_runner.cpp fma_peak.cpp process_memory.cpp)
   target_link_libraries(camdepth_profile PRIVATE camdepth_engine camdepth_train)
   target_compile_definitions(camdepth_profile PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # One training step of camdepth-train, without the data pipeline.
+  add_executable(camdepth_train_bench train_step_bench.cpp)
+  target_link_libraries(camdepth_train_bench PRIVATE camdepth_train benchmark::benchmark_main)
+  target_compile_definitions(camdepth_train_bench PRIVATE
+                             CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   if(CAMDEPTH_BUILD_TESTS)
     # The comparison itself: it fails when libtorch and the engine disagree on the output.
     add_test(NAME profile_compare COMMAND camdepth_profile --compare --quick --repeats 1)

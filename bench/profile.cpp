@@ -2,7 +2,7 @@
 // --compare the same networks through libtorch side by side, in one process, as Markdown.
 //
 //   camdepth_profile [--device D] [--repeats N] [--compare] [--quick] [--nets A,B]
-//                    [--sizes WxH,...] [--no-layers] [--write FILE]
+//                    [--sizes WxH,...] [--no-layers] [--layers-at NxWxH] [--write FILE]
 //
 // Whole networks: the shipped model ("shipped", its trained weights), the previous camdepth-small
 // and a ResNet-50 encoder (models/arch/*.json; --nets picks some, "shipped" or an architecture's
@@ -11,8 +11,8 @@
 // median of N runs after a warm-up run. The engine enqueues each run whole on one in-order queue
 // and waits once. --compare runs the same graph and weights through libtorch (see torch_runner.h),
 // eager and tuned, and fails if its output differs from the engine's. Per layer: every node of the
-// shipped model at 640x480, batch 1, enqueued and waited for on its own, against the measured FMA
-// peak of the host.
+// shipped model at 640x480, batch 1 (--layers-at picks another batch and size), enqueued and
+// waited for on its own, against the measured FMA peak of the host.
 #include <malloc.h>
 
 #include <algorithm>
@@ -39,6 +39,7 @@ struct Options {
   std::string device, write;
   std::vector<std::string> nets{"shipped", "small", "resnet50"};
   std::vector<cv::Size> sizes{{256, 192}, {320, 320}, {640, 480}};
+  Config layers_at{"shipped", 1, 640, 480};
   int repeats = 5;
   bool compare = false, quick = false, layers = true;
 };
@@ -120,12 +121,23 @@ int run(const Options& opt) {
   if (opt.compare) md << ", " << torch_rss << " MiB over libtorch's (after them)";
   md << ".\n";
   if (!opt.quick && opt.layers)
-    md << "\n### Per layer: " << model_for("shipped")->arch.name << ", batch 1, 640x480\n\n"
-       << per_layer_table(*d, opt.repeats, {"shipped", 1, 640, 480}, peak);
+    md << "\n### Per layer: " << model_for("shipped")->arch.name << ", batch " << opt.layers_at.n
+       << ", " << opt.layers_at.w << "x" << opt.layers_at.h << "\n\n"
+       << per_layer_table(*d, opt.repeats, opt.layers_at, peak);
   std::cout << md.str();
   if (!opt.write.empty()) replace_section(opt.write, md.str());
   if (opt.compare) check_agreement(runs);
   return 0;
+}
+
+// "NxWxH", e.g. 4x256x192: batch N of W x H images.
+Config parse_layer_config(const std::string& text) {
+  const size_t x = text.find('x');
+  if (x == std::string::npos) throw std::runtime_error("--layers-at needs NxWxH, got " + text);
+  const int n = std::stoi(text.substr(0, x));
+  const std::vector<cv::Size> size = data::parse_sizes(text.substr(x + 1));
+  if (n < 1 || size.size() != 1) throw std::runtime_error("--layers-at needs NxWxH, got " + text);
+  return {"shipped", n, size[0].width, size[0].height};
 }
 
 Options parse(int argc, char** argv) {
@@ -157,6 +169,8 @@ Options parse(int argc, char** argv) {
       for (std::string net; std::getline(list, net, ',');) o.nets.push_back(net);
     } else if (a == "--sizes") {
       o.sizes = data::parse_sizes(argv[++i]);
+    } else if (a == "--layers-at") {
+      o.layers_at = parse_layer_config(argv[++i]);
     } else
       throw std::runtime_error("unknown option " + a);
   }

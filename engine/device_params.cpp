@@ -40,7 +40,9 @@ DeviceParams device_params(unsigned long device_type, const std::string& vendor,
   } else {
     p.row = "default";
   }
-  // For measuring the crossover on a new device (bench/, docs/PERFORMANCE.md).
+  // For measuring the crossover and the tiling on a new device (bench/, docs/PERFORMANCE.md).
+  if (const char* env = std::getenv("CAMDEPTH_CONV_PIXELS"); env && *env)
+    p.conv_pixels = std::atoi(env);
   if (const char* env = std::getenv("CAMDEPTH_WINOGRAD_MIN_CHANNELS"); env && *env)
     p.winograd_min_channels = std::atoi(env);
   if (const char* env = std::getenv("CAMDEPTH_WINOGRAD_MIN_OUTPUTS"); env && *env)

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -69,6 +70,20 @@ Batch make_batch(std::vector<DataSource>& sources, cv::Size size, int multiple,
     b.k.push_back(s.k);
   }
   return b;
+}
+
+struct StepBatch {
+  cv::Size size;
+  Batch batch;
+};
+
+// Everything random in a step derives from (seed, step): a resumed run sees the same data.
+StepBatch draw_step(std::vector<DataSource>& sources, int step, int multiple,
+                    const TrainOptions& o) {
+  std::seed_seq seq{uint32_t(o.seed), uint32_t(step), 99u};
+  std::mt19937_64 rng(seq);
+  const cv::Size size = o.sizes[std::uniform_int_distribution<size_t>(0, o.sizes.size() - 1)(rng)];
+  return {size, make_batch(sources, size, multiple, o, rng)};
 }
 
 double learning_rate(const TrainOptions& o, int step) {
@@ -171,13 +186,18 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
   std::vector<double> losses;
   const auto t0 = std::chrono::steady_clock::now();
   int images = 0;
+  // The next step's batch is drawn (rendered) while this step trains: rendering fills the cores
+  // libtorch leaves idle (with the two in turn the process used 1.4 of 2 cores).
+  auto prefetch = [&](int step) {
+    return std::async(std::launch::async,
+                      [&, step] { return draw_step(sources, step, multiple, o); });
+  };
+  std::future<StepBatch> next = prefetch(first_step);
   for (int step = first_step; step < o.steps; ++step) {
-    // Everything random in a step derives from (seed, step): a resumed run sees the same data.
-    std::seed_seq seq{uint32_t(o.seed), uint32_t(step), 99u};
-    std::mt19937_64 rng(seq);
-    const cv::Size size =
-        o.sizes[std::uniform_int_distribution<size_t>(0, o.sizes.size() - 1)(rng)];
-    const Batch b = make_batch(sources, size, multiple, o, rng);
+    const StepBatch drawn = next.get();
+    if (step + 1 < o.steps && step + 1 != o.stop_after) next = prefetch(step + 1);
+    const Batch& b = drawn.batch;
+    const cv::Size size = drawn.size;
     const int n = int(b.depth.size(0));
     const auto key = std::make_tuple(n, int(b.depth.size(2)), int(b.depth.size(3)));
     if (!graphs.count(key))
