@@ -1,6 +1,6 @@
 // The trainer: libtorch and the OpenCL engine agree on the same weights (small and
-// ResNet-50), the losses behave, training lowers the loss, a killed run resumes exactly, and
-// torchvision encoder weights load.
+// ResNet-50), the losses behave, training lowers the loss, a killed run resumes exactly (its
+// weight average too), and torchvision encoder weights load.
 #include <unistd.h>
 
 #include <cmath>
@@ -17,6 +17,7 @@
 #include "train/skip_balance.h"
 #include "train/torch_net.h"
 #include "train/trainer.h"
+#include "train/weight_average.h"
 
 namespace camdepth::test {
 namespace {
@@ -281,24 +282,63 @@ TEST_F(TrainRun, BatchPixelsGiveSmallSizesLargerBatches) {
   EXPECT_EQ(widths.size(), 2u) << "eight steps drew only one of the two sizes";
 }
 
-TEST_F(TrainRun, AKilledRunResumesWhereItStopped) {
-  auto src = sources();
-  const Model init = Model::random(load_arch("small"), 2);
-  train::train(init, src, options(dir_ / "straight", 10));
-  // Killed after step 6: the last checkpoint is step 4's, steps 5-6 are lost and redone.
-  train::TrainOptions killed = options(dir_ / "killed", 10);
-  killed.stop_after = 6;
-  train::train(init, src, killed);
-  EXPECT_FALSE(fs::exists(dir_ / "killed" / "model.safetensors"));
-  const train::TrainResult r = train::train(init, src, options(dir_ / "killed", 10));
-  EXPECT_EQ(r.first_step, 4);
-  const Model a = Model::load((dir_ / "straight" / "model.safetensors").string());
-  const Model b = Model::load(r.model_path);
+double max_difference(const Model& a, const Model& b) {
   double worst = 0;
   for (const auto& [name, t] : a.tensors)
     for (size_t i = 0; i < t.values.size(); ++i)
       worst = std::max(worst, double(std::abs(t.values[i] - b.tensors.at(name).values[i])));
-  EXPECT_LT(worst, 1e-4) << "resumed weights differ from an uninterrupted run";
+  return worst;
+}
+
+// With the weight average on, so that both the weights (checkpoint) and their average (the
+// exported model) must come back.
+TEST_F(TrainRun, AKilledRunResumesWhereItStopped) {
+  auto src = sources();
+  const Model init = Model::random(load_arch("small"), 2);
+  auto averaged = [&](const fs::path& dir) {
+    train::TrainOptions o = options(dir, 10);
+    o.average_decay = 0.9;
+    return o;
+  };
+  train::train(init, src, averaged(dir_ / "straight"));
+  // Killed after step 6: the last checkpoint is step 4's, steps 5-6 are lost and redone.
+  train::TrainOptions killed = averaged(dir_ / "killed");
+  killed.stop_after = 6;
+  train::train(init, src, killed);
+  EXPECT_FALSE(fs::exists(dir_ / "killed" / "model.safetensors"));
+  EXPECT_THROW(train::train(init, src, options(dir_ / "killed", 10)), Error)
+      << "resumed without the average it was started with";
+  const train::TrainResult r = train::train(init, src, averaged(dir_ / "killed"));
+  EXPECT_EQ(r.first_step, 4);
+  for (const char* file : {"checkpoint.safetensors", "model.safetensors"})
+    EXPECT_LT(max_difference(Model::load((dir_ / "straight" / file).string()),
+                             Model::load((dir_ / "killed" / file).string())),
+              1e-4)
+        << file << ": the resumed run differs from an uninterrupted one";
+  EXPECT_GT(max_difference(Model::load((dir_ / "straight" / "checkpoint.safetensors").string()),
+                           Model::load((dir_ / "straight" / "model.safetensors").string())),
+            1e-4)
+      << "the exported average is the last weights";
+}
+
+TEST(WeightAverage, IsTheMovingAverageWithItsDecayRampingUp) {
+  const std::map<std::string, torch::Tensor> first{{"w", torch::tensor({1.0f, -2.0f})}};
+  train::WeightAverage average(first, 0.5);
+  EXPECT_DOUBLE_EQ(average.decay_at(0), 0.1);  // (1 + 0) / (10 + 0)
+  EXPECT_DOUBLE_EQ(average.decay_at(1000), 0.5);
+  double expected0 = 1, expected1 = -2;
+  for (int step = 0; step < 30; ++step) {
+    const float v = float(step);
+    average.update({{"w", torch::tensor({v, 2 * v})}}, step);
+    const double d = average.decay_at(step);
+    expected0 = d * expected0 + (1 - d) * v;
+    expected1 = d * expected1 + (1 - d) * 2 * v;
+  }
+  const torch::Tensor w = average.weights().at("w");
+  EXPECT_NEAR(w[0].item<double>(), expected0, 1e-4);
+  EXPECT_NEAR(w[1].item<double>(), expected1, 1e-4);
+  EXPECT_THROW(average.assign({{"w", torch::zeros({3})}}), Error);
+  EXPECT_THROW(train::WeightAverage(first, 1.0), Error);
 }
 
 TEST_F(TrainRun, TorchvisionEncoderWeightsLoad) {

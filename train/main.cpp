@@ -107,6 +107,11 @@ int run(const Args& a) {
     o.skip_std = a.number("skip-std");
     if (!(o.skip_std > 0)) throw UsageError("--skip-std must be > 0");
   }
+  if (a.has("average")) {
+    o.average_decay = a.number("average");
+    if (!(o.average_decay > 0 && o.average_decay < 1))
+      throw UsageError("--average needs a decay in (0, 1), e.g. 0.999");
+  }
   o.resume = !a.flag("fresh");
 
   std::vector<ValidationSet> validation;
@@ -182,6 +187,9 @@ cli::Program train_program() {
        "to; none predicts metric inverse depth (the architecture's)"},
       {"no-camconv", "", "the U-Net without CAM-Convs (the paper's ablation)"},
       {"fresh", "", "start over even where RUN_DIR has a checkpoint"},
+      {"average", "DECAY",
+       "keep an exponential moving average of the weights with this decay (e.g. 0.999); "
+       "the average is validated and exported as model.safetensors"},
       {"skip-std", "S",
        "MobileNetV2 encoders, fresh runs: rescale the residual streams, exactly, "
        "so that the skips the decoder reads have standard deviation S on the first data"},

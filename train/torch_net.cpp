@@ -25,9 +25,9 @@ std::vector<torch::Tensor> TorchNet::trainable() const {
   return out;
 }
 
-Model TorchNet::to_model() const {
+Model TorchNet::to_model(const std::map<std::string, torch::Tensor>& weights) const {
   Model m = model_;
-  for (const auto& [name, t] : params_) {
+  for (const auto& [name, t] : weights) {
     const torch::Tensor c = t.detach().contiguous().to(torch::kFloat32);
     StoredTensor s;
     for (int64_t d : c.sizes()) s.shape.push_back(int(d));

@@ -29,7 +29,8 @@ class TorchNet {
 
   std::vector<torch::Tensor> trainable() const;
   const Architecture& arch() const { return model_.arch; }
-  Model to_model() const;  // current weights, for export
+  Model to_model() const { return to_model(params_); }  // current weights, for export
+  Model to_model(const std::map<std::string, torch::Tensor>& weights) const;  // e.g. averaged
   std::map<std::string, torch::Tensor>& tensors() { return params_; }
 
  private:

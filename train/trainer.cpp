@@ -17,11 +17,15 @@
 #include "engine/error.h"
 #include "train/skip_balance.h"
 #include "train/torch_net.h"
+#include "train/weight_average.h"
 
 namespace camdepth::train {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The weight average of a run with TrainOptions::average_decay, beside its checkpoint.
+constexpr const char* kAverageFile = "average.safetensors";
 
 struct Batch {
   torch::Tensor rgb;    // uint8 [n, h, w, 3]
@@ -94,26 +98,47 @@ double learning_rate(const TrainOptions& o, int step) {
   return o.lr * f;
 }
 
-void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, int step, const fs::path& dir) {
-  // The optimizer state first, under its step; then the weights, whose metadata names that
-  // step. A run killed in between resumes from the previous, complete pair.
-  const fs::path opt_path = dir / ("optimizer-" + std::to_string(step) + ".pt");
-  torch::save(opt, (opt_path.string() + ".tmp"));
-  fs::rename(opt_path.string() + ".tmp", opt_path);
-  Model m = net.to_model();
+// Writes a model file that names the step it was taken at, atomically.
+void write_step_model(Model m, int step, const fs::path& path) {
   SafetensorsFile f;
   f.metadata["architecture"] = m.arch.to_json().dump();
   f.metadata["id"] = m.id;
   f.metadata["version"] = m.version;
   f.metadata["step"] = std::to_string(step);
   f.tensors = std::move(m.tensors);
-  const fs::path ckpt = dir / "checkpoint.safetensors";
-  write_safetensors(ckpt.string() + ".tmp", f);
-  fs::rename(ckpt.string() + ".tmp", ckpt);
+  write_safetensors(path.string() + ".tmp", f);
+  fs::rename(path.string() + ".tmp", path);
+}
+
+int step_of(const fs::path& model_file) {
+  return std::stoi(read_safetensors(model_file.string()).metadata.at("step"));
+}
+
+void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, const WeightAverage* average,
+                      int step, const fs::path& dir) {
+  // The optimizer state first, under its step, and the weight average; then the weights, whose
+  // metadata names that step. A run killed in between resumes from the previous, complete set.
+  const fs::path opt_path = dir / ("optimizer-" + std::to_string(step) + ".pt");
+  torch::save(opt, (opt_path.string() + ".tmp"));
+  fs::rename(opt_path.string() + ".tmp", opt_path);
+  if (average) write_step_model(net.to_model(average->weights()), step, dir / kAverageFile);
+  write_step_model(net.to_model(), step, dir / "checkpoint.safetensors");
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (name.rfind("optimizer-", 0) == 0 && e.path() != opt_path) fs::remove(e.path());
   }
+}
+
+void resume_average(WeightAverage& average, const fs::path& file, int step) {
+  if (!fs::exists(file))
+    fail(ErrorKind::kInvalidArgument, "this run has no weight average to resume (" + file.string() +
+                                          "): resume it as it was started, without --average");
+  if (step_of(file) != step)
+    fail(ErrorKind::kInvalidModel,
+         file.string() + " is not of the checkpoint's step " + std::to_string(step));
+  std::map<std::string, torch::Tensor> saved;
+  for (const auto& [name, t] : Model::load(file.string()).tensors) saved[name] = to_tensor(t);
+  average.assign(saved);
 }
 
 // Rescales the skips on eight samples drawn as a step draws them (its own seed), at the first
@@ -138,10 +163,11 @@ void balance_on_first_data(Model& m, std::vector<DataSource>& sources, const Tra
 
 }  // namespace
 
-// Validates the checkpoint just written and logs it.
-void log_validation(const fs::path& dir, int steps_done, const std::vector<ValidationSet>& sets,
-                    const TrainOptions& o, std::ofstream& log) {
-  const nlohmann::json v = validate((dir / "checkpoint.safetensors").string(), sets, o.validation);
+// Validates the model file just written and logs it.
+void log_validation(const fs::path& model_file, int steps_done,
+                    const std::vector<ValidationSet>& sets, const TrainOptions& o,
+                    std::ofstream& log) {
+  const nlohmann::json v = validate(model_file.string(), sets, o.validation);
   log << nlohmann::json{{"step", steps_done}, {"validation", v}}.dump() << "\n" << std::flush;
   if (o.quiet) return;
   std::cerr << "\nvalidation after " << steps_done << " steps (abs.rel):";
@@ -169,14 +195,21 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
   int first_step = 0;
   if (o.resume && fs::exists(ckpt)) {
     start = Model::load(ckpt.string());
-    first_step = std::stoi(read_safetensors(ckpt.string()).metadata.at("step"));
+    first_step = step_of(ckpt);
   }
   if (o.skip_std > 0 && first_step == 0) balance_on_first_data(start, sources, o);
   TorchNet net(start);
   net.freeze_batch_norm(o.freeze_bn);
   torch::optim::Adam opt(net.trainable(), torch::optim::AdamOptions(o.lr));
+  std::unique_ptr<WeightAverage> average;
+  if (o.average_decay > 0)
+    average = std::make_unique<WeightAverage>(net.tensors(), o.average_decay);
   if (first_step > 0) {
     torch::load(opt, (dir / ("optimizer-" + std::to_string(first_step) + ".pt")).string());
+    if (average) resume_average(*average, dir / kAverageFile, first_step);
+    if (!average && fs::exists(dir / kAverageFile))
+      fail(ErrorKind::kInvalidArgument,
+           o.out_dir + " averages its weights: resume it as it was started, with --average");
     if (!o.quiet) std::cerr << "resuming " << o.out_dir << " at step " << first_step << "\n";
   }
 
@@ -213,6 +246,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     opt.zero_grad();
     loss.total.backward();
     opt.step();
+    if (average) average->update(net.tensors(), step);
     images += n;
 
     const double value = loss.total.item<double>();
@@ -256,8 +290,10 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     const bool validate_now = !validation.empty() && o.validate_every > 0 &&
                               ((step + 1) % o.validate_every == 0 || step + 1 == o.steps);
     if ((step + 1) % o.checkpoint_every == 0 || step + 1 == o.steps || validate_now)
-      write_checkpoint(net, opt, step + 1, dir);
-    if (validate_now) log_validation(dir, step + 1, validation, o, log);
+      write_checkpoint(net, opt, average.get(), step + 1, dir);
+    if (validate_now)
+      log_validation(dir / (average ? kAverageFile : "checkpoint.safetensors"), step + 1,
+                     validation, o, log);
   }
   if (!o.quiet) std::fprintf(stderr, "\n");
 
@@ -272,7 +308,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
   r.images_per_second =
       images /
       std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  Model out = net.to_model();
+  Model out = average ? net.to_model(average->weights()) : net.to_model();
   out.version = "step-" + std::to_string(o.steps);
   r.model_path = (dir / "model.safetensors").string();
   out.save(r.model_path);

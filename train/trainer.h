@@ -45,6 +45,9 @@ struct TrainOptions {
   // > 0: a fresh run first rescales a MobileNetV2 encoder's skips to this standard deviation
   // (train/skip_balance.h).
   double skip_std = 0;
+  // > 0: an exponential moving average of the weights with this decay (train/weight_average.h)
+  // is kept, checkpointed, validated and exported instead of the last weights.
+  double average_decay = 0;
   int threads = 0;  // torch intra-op threads; 0: all cores
   LossWeights loss;
   bool resume = true;  // continue from out_dir/checkpoint.safetensors when present
