@@ -197,6 +197,10 @@ endif()
 
 if(CAMDEPTH_BUILD_TESTS)
   enable_testing()
+  # libtorch's OpenMP threads spin while they wait for work. Two such tests side by side under
+  # ctest -j2 on two cores each spun on the core the other needed: TrainRun.LossFalls... took
+  # 10.7 s alone and 82.7 s beside a second copy; waiting passively, 12.3 s beside it.
+  set(CAMDEPTH_OPENMP_PASSIVE OMP_WAIT_POLICY=PASSIVE)
   add_subdirectory(tests)
 endif()
 if(CAMDEPTH_BUILD_BENCH)

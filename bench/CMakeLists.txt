@@ -23,7 +23,7 @@ if(TARGET camdepth_train)
     # The comparison itself: it fails when libtorch and the engine disagree on the output.
     add_test(NAME profile_compare COMMAND camdepth_profile --compare --quick --repeats 1)
     set_tests_properties(profile_compare PROPERTIES TIMEOUT 600 ENVIRONMENT
-                         "CAMDEPTH_CACHE_DIR=${CMAKE_BINARY_DIR}/tests/kernel-cache")
+                         "CAMDEPTH_CACHE_DIR=${CMAKE_BINARY_DIR}/tests/kernel-cache;${CAMDEPTH_OPENMP_PASSIVE}")
   endif()
 endif()
 

@@ -37,12 +37,13 @@ if(TARGET camdepth_train)
   add_executable(test_train test_train.cpp)
   target_link_libraries(test_train PRIVATE camdepth_testutil camdepth_train GTest::gtest_main)
   target_compile_definitions(test_train PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(test_train DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+  gtest_discover_tests(test_train DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900
+                       ENVIRONMENT ${CAMDEPTH_OPENMP_PASSIVE})
   add_test(NAME cli_train
            COMMAND ${CMAKE_COMMAND} -DCAMDEPTH=$<TARGET_FILE:camdepth> -DTRAIN=$<TARGET_FILE:camdepth-train>
                    -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_train
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.cmake)
-  set_tests_properties(cli_train PROPERTIES TIMEOUT 900)
+  set_tests_properties(cli_train PROPERTIES TIMEOUT 900 ENVIRONMENT ${CAMDEPTH_OPENMP_PASSIVE})
 endif()
 # The experiment scripts are shell around camdepth-train and camdepth (TrainRun.* and cli_train
 # run those); in a sanitizer build they would add five minutes to the CI.
@@ -52,7 +53,7 @@ if(TARGET camdepth_train AND NOT CAMDEPTH_SANITIZE)
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/experiments
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/experiments_test.cmake)
   set_tests_properties(experiments_tiny PROPERTIES TIMEOUT 1200
-                       ENVIRONMENT ${CAMDEPTH_GENERIC_WORK_GROUPS})
+                       ENVIRONMENT "${CAMDEPTH_GENERIC_WORK_GROUPS};${CAMDEPTH_OPENMP_PASSIVE}")
 endif()
 
 # The command-line module, and the four programs' command lines as a new user tries them.
