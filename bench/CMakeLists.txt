@@ -15,7 +15,7 @@ if(TARGET camdepth_train)
   target_link_libraries(camdepth_profile PRIVATE camdepth_engine camdepth_train)
   target_compile_definitions(camdepth_profile PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # One training step of camdepth-train, without the data pipeline.
-  add_executable(camdepth_train_bench train_step_bench.cpp)
+  add_executable(camdepth_train_bench train_step_bench.cpp network_profile.cpp)
   target_link_libraries(camdepth_train_bench PRIVATE camdepth_train benchmark::benchmark_main)
   target_compile_definitions(camdepth_train_bench PRIVATE
                              CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -4,9 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
-#include <fstream>
-#include <nlohmann/json.hpp>
-
+#include "bench/network_profile.h"
 #include "engine/graph.h"
 #include "engine/model.h"
 #include "train/losses.h"
@@ -15,17 +13,12 @@
 namespace camdepth::bench {
 namespace {
 
-Architecture architecture(const std::string& name) {
-  std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/" + name + ".json");
-  return Architecture::from_json(nlohmann::json::parse(in));
-}
-
 // Arg: the batch, at 256x192 (the shipped recipe's batch holds four such images' pixels).
 void BM_TrainStep(benchmark::State& state) {
   torch::set_num_threads(2);
   torch::manual_seed(1);
   const int n = int(state.range(0)), h = 192, w = 256;
-  const Model m = Model::random(architecture("fastdepth-unet"), 1);
+  const Model& m = *model_for("fastdepth-unet");  // random weights, seed 1
   train::TorchNet net(m);
   net.train(true);
   torch::optim::Adam opt(net.trainable(), torch::optim::AdamOptions(1e-4));
