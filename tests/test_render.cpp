@@ -135,11 +135,10 @@ double brute_force(const Mesh& m, const Vec3& o, const Vec3& d) {
   return best;
 }
 
-TEST(Mesh, HierarchyFindsTheSameNearestHitAsBruteForce) {
-  std::mt19937_64 rng(2027);
+// 1,237 triangles of very different sizes, as furniture has (screws beside a table top).
+Mesh triangle_soup(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
   Mesh m;
-  // 1,237 triangles of very different sizes, as furniture has (screws beside a table top).
   for (int t = 0; t < 1237; ++t) {
     const Vec3 c{u(rng) * 3, u(rng) * 3, u(rng) * 3};
     const double size = t % 7 == 0 ? 1.5 : 0.05 + 0.2 * (u(rng) + 1);
@@ -151,6 +150,13 @@ TEST(Mesh, HierarchyFindsTheSameNearestHitAsBruteForce) {
   }
   m.materials.push_back(Material{});
   m.build();
+  return m;
+}
+
+TEST(Mesh, HierarchyFindsTheSameNearestHitAsBruteForce) {
+  std::mt19937_64 rng(2027);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Mesh m = triangle_soup(rng);
   EXPECT_GT(m.node_count(), 100u);
   int hits = 0;
   for (int r = 0; r < 3000; ++r) {
@@ -170,6 +176,28 @@ TEST(Mesh, HierarchyFindsTheSameNearestHitAsBruteForce) {
     ASSERT_FALSE(m.intersect(o, d, 1e-6, expected * (1 - 1e-3), cut)) << "ray " << r;
   }
   EXPECT_GT(hits, 600) << "the soup must be hit often enough to test something";
+}
+
+// Shadow rays ask only whether something lies before the light: the answer must be the
+// nearest hit's, on either side of it.
+TEST(Mesh, OcclusionAgreesWithTheNearestHit) {
+  std::mt19937_64 rng(2028);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Mesh m = triangle_soup(rng);
+  int blocked = 0;
+  for (int r = 0; r < 3000; ++r) {
+    const Vec3 o{u(rng) * 6, u(rng) * 6, u(rng) * 6};
+    const Vec3 d = normalize(Vec3{u(rng), u(rng), u(rng)});
+    const double nearest = brute_force(m, o, d);
+    if (nearest < 0) {
+      ASSERT_FALSE(m.occluded(o, d, 1e-6, 1e30)) << "ray " << r;
+      continue;
+    }
+    ++blocked;
+    ASSERT_TRUE(m.occluded(o, d, 1e-6, nearest * (1 + 1e-3))) << "ray " << r;
+    ASSERT_FALSE(m.occluded(o, d, 1e-6, nearest * (1 - 1e-3))) << "ray " << r;
+  }
+  EXPECT_GT(blocked, 600);
 }
 
 TEST(Properties, ReadsJavaPropertiesText) {

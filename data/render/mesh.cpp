@@ -162,17 +162,18 @@ namespace {
 float enter(const float* lo, const float* hi, const float* o, const float* inv, float t_min,
             float t_max) {
   for (int a = 0; a < 3; ++a) {
-    float t0 = (lo[a] - o[a]) * inv[a], t1 = (hi[a] - o[a]) * inv[a];
-    if (t0 > t1) std::swap(t0, t1);
-    t_min = std::max(t_min, t0);
-    t_max = std::min(t_max, t1);
+    const float t0 = (lo[a] - o[a]) * inv[a], t1 = (hi[a] - o[a]) * inv[a];
+    t_min = std::max(t_min, std::min(t0, t1));
+    t_max = std::min(t_max, std::max(t0, t1));
   }
   return t_min <= t_max ? t_min : kMiss;
 }
 
 }  // namespace
 
-bool Mesh::intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, MeshHit& hit) const {
+template <bool kAnyHit>
+bool Mesh::traverse(const Vec3& o, const Vec3& d, double t_min, double t_max, float& t_hit,
+                    uint32_t& triangle, float& b1_hit, float& b2_hit) const {
   if (nodes_.empty()) return false;
   const float of[3] = {float(o.x), float(o.y), float(o.z)};
   const float df[3] = {float(d.x), float(d.y), float(d.z)};
@@ -182,7 +183,10 @@ bool Mesh::intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, M
   float best = float(t_max), best_b1 = 0, best_b2 = 0;
   uint32_t best_triangle = UINT32_MAX;
   const float near = float(t_min);
+  // A pushed node keeps its entry distance: whether the ray still reaches it before the best
+  // hit so far is then one comparison (the best only shrinks), not a second box test.
   uint32_t stack[64];
+  float stack_entry[64];
   int top = 0;
   uint32_t current = 0;
   if (enter(nodes_[0].lo, nodes_[0].hi, of, inv, near, best) == kMiss) return false;
@@ -205,15 +209,19 @@ bool Mesh::intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, M
         const float b2 = (df[0] * q[0] + df[1] * q[1] + df[2] * q[2]) * inv_det;
         if (b2 < 0 || b1 + b2 > 1) continue;
         const float t = (e.e2[0] * q[0] + e.e2[1] * q[1] + e.e2[2] * q[2]) * inv_det;
-        if (t > near && t < best) best = t, best_b1 = b1, best_b2 = b2, best_triangle = i;
+        if (t > near && t < best) {
+          best = t, best_b1 = b1, best_b2 = b2, best_triangle = i;
+          if (kAnyHit) break;
+        }
       }
+      if (kAnyHit && best_triangle != UINT32_MAX) break;
     } else {
       uint32_t first = current + 1, second = n.start;
       float t_first = enter(nodes_[first].lo, nodes_[first].hi, of, inv, near, best);
       float t_second = enter(nodes_[second].lo, nodes_[second].hi, of, inv, near, best);
       if (t_second < t_first) std::swap(first, second), std::swap(t_first, t_second);
       if (t_first < kMiss) {
-        if (t_second < kMiss && top < 64) stack[top++] = second;
+        if (t_second < kMiss && top < 64) stack[top] = second, stack_entry[top++] = t_second;
         current = first;
         continue;
       }
@@ -221,15 +229,30 @@ bool Mesh::intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, M
     // Next: the nearest pushed node the ray still enters before the best hit so far.
     bool found = false;
     while (top > 0 && !found) {
-      current = stack[--top];
-      found = enter(nodes_[current].lo, nodes_[current].hi, of, inv, near, best) < kMiss;
+      --top;
+      current = stack[top];
+      found = stack_entry[top] <= best;
     }
     if (!found) break;
   }
   if (best_triangle == UINT32_MAX) return false;
-  hit.t = best;
-  fill_hit(best_triangle, best_b1, best_b2, d, hit);
+  t_hit = best, triangle = best_triangle, b1_hit = best_b1, b2_hit = best_b2;
   return true;
+}
+
+bool Mesh::intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, MeshHit& hit) const {
+  float t = 0, b1 = 0, b2 = 0;
+  uint32_t triangle = 0;
+  if (!traverse<false>(o, d, t_min, t_max, t, triangle, b1, b2)) return false;
+  hit.t = t;
+  fill_hit(triangle, b1, b2, d, hit);
+  return true;
+}
+
+bool Mesh::occluded(const Vec3& o, const Vec3& d, double t_min, double t_max) const {
+  float t = 0, b1 = 0, b2 = 0;
+  uint32_t triangle = 0;
+  return traverse<true>(o, d, t_min, t_max, t, triangle, b1, b2);
 }
 
 void Mesh::fill_hit(uint32_t index, float b1, float b2, const Vec3& d, MeshHit& hit) const {

@@ -37,6 +37,9 @@ class Mesh {
   void build();
   // Nearest hit with t in (t_min, t_max) of the ray o + t d (d need not be unit).
   bool intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, MeshHit& hit) const;
+  // Whether anything lies on the ray with t in (t_min, t_max): a shadow ray's question, answered
+  // at the first triangle found instead of the nearest.
+  bool occluded(const Vec3& o, const Vec3& d, double t_min, double t_max) const;
   // Bounds of the positions, valid after build().
   Vec3 lo() const { return lo_; }
   Vec3 hi() const { return hi_; }
@@ -52,6 +55,10 @@ class Mesh {
     float a[3], e1[3], e2[3];
   };
   struct Builder;
+  // The traversal both queries share; kAnyHit stops at the first triangle hit.
+  template <bool kAnyHit>
+  bool traverse(const Vec3& o, const Vec3& d, double t_min, double t_max, float& t,
+                uint32_t& triangle, float& b1, float& b2) const;
   void fill_hit(uint32_t triangle, float b1, float b2, const Vec3& d, MeshHit& hit) const;
 
   std::vector<Node> nodes_;

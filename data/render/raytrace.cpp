@@ -37,8 +37,28 @@ Vec3 rotate_y(const Vec3& v, double yaw) {
   return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z};
 }
 
+// A turn about the vertical with its cosine and sine worked out once: every ray of an image
+// visits every box and piece, and computing them per ray was a sixth of the renderer's time.
+struct Turn {
+  double c = 1, s = 0;
+  explicit Turn(double yaw) : c(std::cos(yaw)), s(std::sin(yaw)) {}
+  Vec3 forward(const Vec3& v) const { return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z}; }
+  Vec3 back(const Vec3& v) const { return {c * v.x - s * v.z, v.y, s * v.x + c * v.z}; }
+};
+
+// The turns of a scene's boxes and pieces, in the order of its shapes and meshes.
+struct Turns {
+  std::vector<Turn> shapes, meshes;
+  explicit Turns(const Scene& s) {
+    shapes.reserve(s.shapes.size());
+    meshes.reserve(s.meshes.size());
+    for (const Shape& sh : s.shapes) shapes.emplace_back(sh.yaw);
+    for (const MeshInstance& m : s.meshes) meshes.emplace_back(m.yaw);
+  }
+};
+
 // Nearest hit of one shape after t_min, in world terms.
-void hit_shape(const Shape& sh, const Vec3& o, const Vec3& d, Hit& best) {
+void hit_shape(const Shape& sh, const Turn& turn, const Vec3& o, const Vec3& d, Hit& best) {
   if (sh.kind == ShapeKind::kSphere) {
     const Vec3 oc = o - sh.center;
     const double b = dot(oc, d), c = dot(oc, oc) - sh.half.x * sh.half.x, disc = b * b - c;
@@ -83,13 +103,13 @@ void hit_shape(const Shape& sh, const Vec3& o, const Vec3& d, Hit& best) {
     return;
   }
   // Box rotated by yaw: trace in its local frame.
-  const Vec3 lo_ = rotate_y(o - sh.center, -sh.yaw), ld = rotate_y(d, -sh.yaw);
+  const Vec3 lo_ = turn.back(o - sh.center), ld = turn.back(d);
   double t0, t1;
   int a0 = 0, a1 = 0;
   if (!slabs(lo_, ld, sh.half * -1.0, sh.half, t0, t1, a0, a1) || t0 <= kEps) return;
   if (best.t < 0 || t0 < best.t) {
     best.t = t0;
-    best.normal = rotate_y(axis(a0, ld[a0] > 0 ? -1 : 1), sh.yaw);
+    best.normal = turn.forward(axis(a0, ld[a0] > 0 ? -1 : 1));
     best.material = sh.material;
     best.surface = nullptr;
   }
@@ -126,30 +146,81 @@ void hit_room(const Scene& s, const Vec3& o, const Vec3& d, Hit& best) {
       exit_axis == 1 ? (d.y < 0 ? s.floor_material : s.ceiling_material) : s.wall_material;
 }
 
-void hit_mesh(const MeshInstance& m, const Vec3& o, const Vec3& d, Hit& best) {
-  // In the mesh's frame the ray keeps its parameter: t is the same distance in the world.
+// The ray in a piece's own frame, where it keeps its parameter: t is the same distance in the
+// world.
+void to_mesh_frame(const MeshInstance& m, const Turn& turn, const Vec3& o, const Vec3& d,
+                   Vec3& local_o, Vec3& local_d) {
   const double inv = 1.0 / m.scale;
-  const Vec3 lo_ = rotate_y(o - m.position, -m.yaw) * inv, ld = rotate_y(d, -m.yaw) * inv;
+  local_o = turn.back(o - m.position) * inv;
+  local_d = turn.back(d) * inv;
+}
+
+void hit_mesh(const MeshInstance& m, const Turn& turn, const Vec3& o, const Vec3& d, Hit& best) {
+  Vec3 lo_, ld;
+  to_mesh_frame(m, turn, o, d, lo_, ld);
   MeshHit h;
   if (!m.mesh->intersect(lo_, ld, kEps, best.t > 0 ? best.t : 1e30, h)) return;
   best.t = h.t;
-  best.normal = rotate_y(h.normal, m.yaw);
+  best.normal = turn.forward(h.normal);
   best.surface = &m.mesh->materials[size_t(h.material)];
   best.has_uv = h.has_uv;
   best.u = h.u;
   best.v = h.v;
 }
 
-}  // namespace
-
-Hit trace(const Scene& s, const Vec3& o, const Vec3& d) {
+Hit nearest_hit(const Scene& s, const Turns& turns, const Vec3& o, const Vec3& d) {
   Hit best;
   hit_room(s, o, d, best);
-  for (const Shape& sh : s.shapes) hit_shape(sh, o, d, best);
-  for (const MeshInstance& m : s.meshes) hit_mesh(m, o, d, best);
+  for (size_t i = 0; i < s.shapes.size(); ++i) hit_shape(s.shapes[i], turns.shapes[i], o, d, best);
+  for (size_t i = 0; i < s.meshes.size(); ++i) hit_mesh(s.meshes[i], turns.meshes[i], o, d, best);
   if (best.t > 0) best.position = o + d * best.t;
   return best;
 }
+
+// Whether a surface lies on the ray with t in (kEps, t_max): the same answer as asking whether
+// the nearest hit is nearer than t_max, without finding the nearest or describing it.
+bool occluded(const Scene& s, const Turns& turns, const Vec3& o, const Vec3& d, double t_max) {
+  for (size_t i = 0; i < s.shapes.size(); ++i) {
+    Hit h;
+    hit_shape(s.shapes[i], turns.shapes[i], o, d, h);
+    if (h.t > 0 && h.t < t_max) return true;
+  }
+  for (size_t i = 0; i < s.meshes.size(); ++i) {
+    Vec3 lo_, ld;
+    to_mesh_frame(s.meshes[i], turns.meshes[i], o, d, lo_, ld);
+    if (s.meshes[i].mesh->occluded(lo_, ld, kEps, t_max)) return true;
+  }
+  Hit wall;  // a corner of an L-shaped room between the point and the light
+  hit_room(s, o, d, wall);
+  return wall.t > 0 && wall.t < t_max;
+}
+
+Vec3 shade_hit(const Scene& s, const Turns& turns, const Hit& hit, const Vec3& dir) {
+  const Material& m = hit.surface ? *hit.surface : s.materials[size_t(hit.material)];
+  const double uv[2] = {hit.u, hit.v};
+  const bool plain = hit.surface && !s.mesh_images && m.pattern == Pattern::kImage;
+  const Vec3 albedo =
+      plain ? m.base : texture(m, hit.position, hit.normal, hit.has_uv ? uv : nullptr);
+  Vec3 out = albedo * s.ambient;
+  const Vec3 p = hit.position + hit.normal * 1e-4;
+  for (const Light& l : s.lights) {
+    const Vec3 to = l.position - p;
+    const double dist = length(to);
+    const Vec3 ld = to * (1.0 / dist);
+    const double ndl = dot(hit.normal, ld);
+    if (ndl <= 0) continue;
+    if (occluded(s, turns, p, ld, dist - 1e-3)) continue;  // in shadow
+    const double falloff = 1.0 / (dist * dist + 0.3);
+    const Vec3 h = normalize(ld - dir);
+    const double spec = m.specular * std::pow(std::max(0.0, dot(hit.normal, h)), m.shininess);
+    out = out + l.colour * ((albedo * ndl + Vec3{spec, spec, spec}) * falloff);
+  }
+  return out;
+}
+
+}  // namespace
+
+Hit trace(const Scene& s, const Vec3& o, const Vec3& d) { return nearest_hit(s, Turns(s), o, d); }
 
 bool inside_room(const Scene& s, const Vec3& p, double m) {
   for (const Box& b : s.room)
@@ -190,27 +261,7 @@ Vec3 sky_radiance(const Scene& s, const Vec3& d) {
 }
 
 Vec3 shade(const Scene& s, const Hit& hit, const Vec3& dir) {
-  const Material& m = hit.surface ? *hit.surface : s.materials[size_t(hit.material)];
-  const double uv[2] = {hit.u, hit.v};
-  const bool plain = hit.surface && !s.mesh_images && m.pattern == Pattern::kImage;
-  const Vec3 albedo =
-      plain ? m.base : texture(m, hit.position, hit.normal, hit.has_uv ? uv : nullptr);
-  Vec3 out = albedo * s.ambient;
-  const Vec3 p = hit.position + hit.normal * 1e-4;
-  for (const Light& l : s.lights) {
-    const Vec3 to = l.position - p;
-    const double dist = length(to);
-    const Vec3 ld = to * (1.0 / dist);
-    const double ndl = dot(hit.normal, ld);
-    if (ndl <= 0) continue;
-    const Hit blocker = trace(s, p, ld);
-    if (blocker.t > 0 && blocker.t < dist - 1e-3) continue;  // in shadow
-    const double falloff = 1.0 / (dist * dist + 0.3);
-    const Vec3 h = normalize(ld - dir);
-    const double spec = m.specular * std::pow(std::max(0.0, dot(hit.normal, h)), m.shininess);
-    out = out + l.colour * ((albedo * ndl + Vec3{spec, spec, spec}) * falloff);
-  }
-  return out;
+  return shade_hit(s, Turns(s), hit, dir);
 }
 
 Vec3 camera_to_world(const Pose& p, const Vec3& c) {
@@ -260,11 +311,12 @@ Rendered render_view(const Scene& s, const CameraView& cam, const RenderOptions&
   r.depth.create(cam.height, cam.width, CV_32F);
   r.normals.create(cam.height, cam.width, CV_32FC3);
   const int n = std::max(1, o.samples_per_axis);
+  const Turns turns(s);
   parallel_rows(cam.height, o.threads, [&](int v) {
     for (int u = 0; u < cam.width; ++u) {
       double zpt;
       const Vec3 centre = camera_ray(cam, u + 0.5, v + 0.5, &zpt);
-      const Hit h = trace(s, cam.pose.position, centre);
+      const Hit h = nearest_hit(s, turns, cam.pose.position, centre);
       const double z = h.t > 0 ? h.t * zpt : 0;
       r.depth.at<float>(v, u) = (z > 0 && z < o.max_depth) ? float(z) : 0.f;
       const Vec3 nc = h.t > 0 ? world_to_camera(cam.pose, h.normal) : Vec3{};
@@ -273,8 +325,8 @@ Rendered render_view(const Scene& s, const CameraView& cam, const RenderOptions&
       for (int sy = 0; sy < n; ++sy)
         for (int sx = 0; sx < n; ++sx) {
           const Vec3 d = camera_ray(cam, u + (sx + 0.5) / n, v + (sy + 0.5) / n, nullptr);
-          const Hit hs = (n == 1) ? h : trace(s, cam.pose.position, d);
-          sum = sum + (hs.t > 0 ? shade(s, hs, d) : sky_radiance(s, d));
+          const Hit hs = (n == 1) ? h : nearest_hit(s, turns, cam.pose.position, d);
+          sum = sum + (hs.t > 0 ? shade_hit(s, turns, hs, d) : sky_radiance(s, d));
         }
       sum = sum * (1.0 / (n * n));
       r.radiance.at<cv::Vec3f>(v, u) = {float(sum.x), float(sum.y), float(sum.z)};
@@ -288,14 +340,15 @@ Panorama render_panorama(const Scene& s, const Vec3& position, int width, const 
   Panorama p;
   p.radiance.create(height, width, CV_32FC3);
   p.distance.create(height, width, CV_32F);
+  const Turns turns(s);
   parallel_rows(height, o.threads, [&](int v) {
     const double lat = M_PI / 2 - (v + 0.5) / height * M_PI;
     for (int u = 0; u < width; ++u) {
       const double lon = (u + 0.5) / width * 2 * M_PI - M_PI;
       const Vec3 d{std::cos(lat) * std::sin(lon), std::sin(lat), std::cos(lat) * std::cos(lon)};
-      const Hit h = trace(s, position, d);
+      const Hit h = nearest_hit(s, turns, position, d);
       p.distance.at<float>(v, u) = h.t > 0 && h.t < o.max_depth ? float(h.t) : 0.f;
-      const Vec3 c = h.t > 0 ? shade(s, h, d) : sky_radiance(s, d);
+      const Vec3 c = h.t > 0 ? shade_hit(s, turns, h, d) : sky_radiance(s, d);
       p.radiance.at<cv::Vec3f>(v, u) = {float(c.x), float(c.y), float(c.z)};
     }
   });
