@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <zip.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -426,9 +427,64 @@ TEST(FurnishedRooms, WithoutPhotosAreTheSameRoomsInPlainColours) {
 TEST(FurnishedRooms, SpecOptionsAreChecked) {
   EXPECT_THROW(data::synth_options({{"room", "attic"}}, "render:?room=attic"), Error);
   EXPECT_THROW(data::synth_options({{"furnished", "1.5"}}, "render:?furnished=1.5"), Error);
+  EXPECT_THROW(data::synth_options({{"tabletop", "0.5"}}, "render:?tabletop=0.5"), Error)
+      << "table-top views need furnished rooms";
   if (!FurnitureCatalog::installed()) GTEST_SKIP() << "sweethome3d-furniture is not installed";
   EXPECT_DOUBLE_EQ(data::synth_options({{"furnished", "0.5"}}, "render:").furnished, 0.5);
   EXPECT_EQ(data::synth_options({{"room", "office"}}, "render:").room, RoomKind::kOffice);
+  EXPECT_DOUBLE_EQ(
+      data::synth_options({{"furnished", "1"}, {"tabletop", "0.3"}}, "render:").tabletop_views,
+      0.3);
+  for (const char* bad : {"1.5", "-0.1", "some"})
+    EXPECT_THROW(data::synth_options({{"furnished", "1"}, {"tabletop", bad}}, "render:"), Error)
+        << bad;
+}
+
+// Cluttered rooms carry more on their tops; table-top views look down at those things from
+// arm's length, so the depth they see is that of a real table-top camera (0.4-1.2 m), not the
+// room's.
+TEST(FurnishedRooms, TabletopViewsLookDownAtClutteredTopsFromArmsLength) {
+  const auto catalog = FurnitureCatalog::installed();
+  if (!catalog) GTEST_SKIP() << "sweethome3d-furniture is not installed (tools/install-deps.sh)";
+  auto things_on_tops = [](const Scene& s) {
+    return std::count_if(s.meshes.begin(), s.meshes.end(),
+                         [](const MeshInstance& m) { return m.host >= 0; });
+  };
+  long plain = 0, cluttered = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    plain += things_on_tops(generate_furnished_scene(seed, RoomKind::kKitchen, *catalog, {}));
+    cluttered +=
+        things_on_tops(generate_furnished_scene(seed, RoomKind::kKitchen, *catalog, {}, true));
+  }
+  EXPECT_GT(cluttered, 2 * plain) << plain << " things on tops, cluttered " << cluttered;
+
+  data::SynthOptions o =
+      data::synth_options({{"room", "kitchen"}, {"tabletop", "1"}, {"photos", "0"}}, "render:");
+  o.sensor_effects = false;
+  const data::Camera cam{{64, 48}, {55, 55, 32, 24}};
+  std::vector<float> medians;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    const Scene scene = data::synth_scene(seed, o);
+    ASSERT_GT(things_on_tops(scene), 0) << "seed " << seed;
+    std::mt19937_64 rng(seed);
+    const Pose p = sample_pose(scene, rng, 0, 1);
+    EXPECT_LT(p.pitch, -0.09) << "seed " << seed << ": looking down";
+    const Vec3 forward{std::sin(p.yaw) * std::cos(p.pitch), std::sin(p.pitch),
+                       std::cos(p.yaw) * std::cos(p.pitch)};
+    const double first = trace(scene, p.position, forward).t;
+    EXPECT_TRUE(first > 0.15 && first < 1.25) << "seed " << seed << ": first surface " << first;
+    const data::SynthView v = data::render_sample(seed, 0, cam, o);
+    std::vector<float> depth;
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 64; ++x)
+        if (v.sample.depth.at<float>(y, x) > 0) depth.push_back(v.sample.depth.at<float>(y, x));
+    ASSERT_GT(depth.size(), 64u * 48 / 2) << "seed " << seed;
+    std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
+    medians.push_back(depth[depth.size() / 2]);
+  }
+  std::sort(medians.begin(), medians.end());
+  EXPECT_GT(medians.front(), 0.15f);
+  EXPECT_LT(medians[medians.size() / 2], 1.3f) << "table-top distance, not the room's";
 }
 
 }  // namespace

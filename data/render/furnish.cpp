@@ -103,8 +103,8 @@ struct Wall {
 
 class Planner {
  public:
-  Planner(Scene& scene, const FurnitureCatalog& catalog, Rng& rng, RoomKind kind)
-      : scene_(scene), catalog_(catalog), rng_(rng), kind_(kind) {
+  Planner(Scene& scene, const FurnitureCatalog& catalog, Rng& rng, RoomKind kind, bool cluttered)
+      : scene_(scene), catalog_(catalog), rng_(rng), kind_(kind), cluttered_(cluttered) {
     const Categories c = categories_of(kind);
     const auto& pieces = catalog.pieces();
     for (size_t i = 0; i < pieces.size(); ++i) {
@@ -181,7 +181,7 @@ class Planner {
     } catch (const std::exception&) {
       return -1;  // a model that cannot be read: the room does without it
     }
-    scene_.meshes.push_back({mesh, position, yaw, 1.0, int(i)});
+    scene_.meshes.push_back({mesh, position, yaw, 1.0, int(i), host});
     placed_.push_back(box);
     return int(scene_.meshes.size()) - 1;
   }
@@ -251,6 +251,19 @@ class Planner {
     return -1;
   }
 
+  // What a cluttered top holds: things a hand picks up (cups, bottles, books, boxes), about
+  // 30 cm across at most, so that many fit; the last draw is taken whatever its size.
+  int hand_sized_piece() {
+    int i = -1;
+    for (int draw = 0; draw < 6; ++draw) {
+      i = pick_piece(Role::kSmall);
+      if (i < 0) return i;
+      const FurniturePiece& p = catalog_.pieces()[size_t(i)];
+      if (std::max(p.width, p.depth) <= 0.3) return i;
+    }
+    return i;
+  }
+
   // A table with chairs round it, and a free-standing piece or two.
   void centre_pieces() {
     const Box& r = scene_.room[0];
@@ -303,10 +316,12 @@ class Planner {
       const FurniturePiece& p = catalog_.pieces()[size_t(host.piece)];
       const double top = p.drop_on_top >= 0 ? p.drop_on_top : p.height;
       if (p.elevation > 0 || !holds_things(p, top)) continue;
-      const int items = pick(rng_, 5);
+      const int items = cluttered_ ? 3 + pick(rng_, 8) : pick(rng_, 5);
       const double cy = std::cos(host.yaw), sy = std::sin(host.yaw);
-      for (int k = 0; k < items; ++k) {
-        const int i = pick_piece(Role::kSmall);
+      // A crowded top refuses many draws (they would overlap what stands there): try more.
+      const int draws = cluttered_ ? 4 * items : items;
+      for (int k = 0, placed = 0; k < draws && placed < items; ++k) {
+        const int i = cluttered_ ? hand_sized_piece() : pick_piece(Role::kSmall);
         if (i < 0) return;
         const FurniturePiece& s = catalog_.pieces()[size_t(i)];
         const double room_x = (p.width - s.width) / 2 - 0.03,
@@ -316,7 +331,7 @@ class Planner {
         const Vec3 position = host.position + Vec3{cy * lx + sy * lz, top, -sy * lx + cy * lz};
         const int quarter_turns = pick(rng_, 4);
         const double yaw = host.yaw + quarter_turns * M_PI / 2 + uniform(rng_, -0.3, 0.3);
-        place(size_t(i), position, yaw, 0.0, int(h));
+        if (place(size_t(i), position, yaw, 0.0, int(h)) >= 0) ++placed;
       }
     }
   }
@@ -325,6 +340,7 @@ class Planner {
   const FurnitureCatalog& catalog_;
   Rng& rng_;
   RoomKind kind_;
+  bool cluttered_;
   std::vector<size_t> pools_[int(Role::kCount)];
   std::array<Wall, 4> walls_;
   std::vector<Aabb> placed_;
@@ -371,7 +387,7 @@ std::string room_kind_names() {
 }
 
 Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCatalog& catalog,
-                               const std::vector<SurfaceTexture>& textures) {
+                               const std::vector<SurfaceTexture>& textures, bool cluttered) {
   Rng r(seed * 0xD1B54A32D192ED03ull + uint64_t(kind) * 0x94D049BB133111EBull + 7);
   Scene s;
   s.materials.push_back(surface_material(r, textures, "Floor", 0.8, 1));
@@ -404,7 +420,7 @@ Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCata
   // Robots' cameras ride low, people hold theirs at chest or eye height.
   s.camera_low = 0.3;
   s.camera_high = 1.8;
-  Planner(s, catalog, r, kind).furnish();
+  Planner(s, catalog, r, kind, cluttered).furnish();
   return s;
 }
 

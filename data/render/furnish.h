@@ -16,9 +16,11 @@ const char* room_kind_name(RoomKind kind);  // "kitchen", "living-room", ...
 std::optional<RoomKind> parse_room_kind(const std::string& name);
 std::string room_kind_names();  // "kitchen, living-room, ..." for messages
 
-// Deterministic for (seed, kind) and the catalogue. `textures` may be empty: the surfaces are
-// procedural then. Pieces whose model cannot be read are skipped.
+// Deterministic for (seed, kind, cluttered) and the catalogue. `textures` may be empty: the
+// surfaces are procedural then. Pieces whose model cannot be read are skipped. `cluttered`: the
+// tables, counters and shelves carry up to 10 things each instead of 0-4, mostly hand-sized
+// (30 cm across at most), as the table tops that robots' cameras look at do.
 Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCatalog& catalog,
-                               const std::vector<SurfaceTexture>& textures);
+                               const std::vector<SurfaceTexture>& textures, bool cluttered = false);
 
 }  // namespace camdepth::render

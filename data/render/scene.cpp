@@ -323,11 +323,42 @@ bool sample_close_pose(const Scene& s, Rng& rng, Pose& p) {
   return false;
 }
 
+// Real table-top cameras look down at a cluster of things from about arm's length; the
+// target is a point among the things on one top, so that they fill the view.
+bool sample_tabletop_pose(const Scene& s, Rng& rng, Pose& p) {
+  std::vector<size_t> items;
+  for (size_t i = 0; i < s.meshes.size(); ++i)
+    if (s.meshes[i].host >= 0) items.push_back(i);
+  if (items.empty()) return false;
+  for (int tries = 0; tries < 100; ++tries) {
+    const MeshInstance& item = s.meshes[items[size_t(pick(rng, int(items.size())))]];
+    const double height = (item.mesh->hi().y - item.mesh->lo().y) * item.scale;
+    const Vec3 target =
+        item.position +
+        Vec3{uniform(rng, -0.15, 0.15), height * uniform(rng, 0.0, 0.6), uniform(rng, -0.15, 0.15)};
+    const double distance = uniform(rng, 0.35, 1.2);
+    p.yaw = uniform(rng, -M_PI, M_PI);
+    p.pitch = -uniform(rng, 0.1, 1.13);
+    p.roll = uniform(rng, -0.1, 0.1);
+    const Vec3 forward = forward_of(p);
+    p.position = target - forward * distance;
+    if (p.position.y < 0.3 || p.position.y > 1.9) continue;
+    if (!inside_room(s, p.position, 0.1) || inside_any_shape(s, p.position, 0.05)) continue;
+    const double first = trace(s, p.position, forward).t;
+    if (first > 0.15 && first < distance + 0.05) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
-Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction) {
+Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction,
+                 double tabletop_fraction) {
   Pose p;
-  // Drawn only when asked for, so that renders without close views stay as they were.
+  // Each kind of view is drawn only when asked for, so that renders without it stay as they
+  // were.
+  if (tabletop_fraction > 0 && chance(rng, tabletop_fraction) && sample_tabletop_pose(s, rng, p))
+    return p;
   if (close_fraction > 0 && chance(rng, close_fraction) && sample_close_pose(s, rng, p)) return p;
   const Box& main = s.room[0];
   const Vec3 centre = (main.lo + main.hi) * 0.5;

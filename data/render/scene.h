@@ -63,6 +63,7 @@ struct MeshInstance {
   Vec3 position;
   double yaw = 0, scale = 1;
   int piece = -1;  // index in the catalogue
+  int host = -1;   // the instance it stands on (a table, a counter, a shelf), or -1
 };
 
 struct Scene {
@@ -94,7 +95,12 @@ struct Pose {
 // A plausible hand-held or robot-mounted viewpoint: inside the room, outside furniture,
 // the scene's camera heights (0.4-2 m; furnished rooms 0.3-1.8 m), not staring into a wall at arm's
 // length. With probability `close_fraction` instead a close view of a piece of furniture (its first
-// surface 0.2-1.25 m away, the camera 0.3-1.8 m high), as table-top and shelf cameras see.
-Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction = 0);
+// surface 0.2-1.25 m away, the camera 0.3-1.8 m high), as table-top and shelf cameras see. With
+// probability `tabletop_fraction` (drawn first, and only when above 0) a table-top view: the
+// camera 0.35-1.2 m from the things standing on a table, counter or shelf, looking down at them
+// (6-65 degrees) as a manipulator's or a hand-held camera does; scenes with nothing on a top
+// get one of the other views.
+Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction = 0,
+                 double tabletop_fraction = 0);
 
 }  // namespace camdepth::render

@@ -46,6 +46,9 @@ int synth(const Args& a) {
   if (a.has("threads")) o.render.threads = static_cast<int>(a.number("threads"));
   if (a.has("close")) o.close_views = a.number("close");
   if (!(o.close_views >= 0 && o.close_views <= 1)) throw UsageError("--close is a fraction 0..1");
+  if (a.has("tabletop")) o.tabletop_views = a.number("tabletop");
+  if (!(o.tabletop_views >= 0 && o.tabletop_views <= 1))
+    throw UsageError("--tabletop is a fraction 0..1");
   if (a.has("room")) {
     o.room = render::parse_room_kind(a.get("room"));
     if (!o.room) throw UsageError("--room is one of " + render::room_kind_names());
@@ -116,6 +119,9 @@ Command synth_command() {
            {"threads", "N", "render threads (0: every core)"},
            {"panorama", "WIDTH", "equirectangular panoramas this wide (>= 64) instead of views"},
            {"close", "FRACTION", "the fraction of views that are close views of furniture, 0..1"},
+           {"tabletop", "FRACTION",
+            "the fraction of views looking down at the things on cluttered tables, counters "
+            "and shelves (furnished rooms), 0..1"},
            {"furnished", "FRACTION",
             "the fraction of rooms furnished from Sweet Home 3D's catalogue, 0..1"},
            {"room", "KIND",
