@@ -6,12 +6,13 @@
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
-#        [--imagenet] [--furnished F] [--close C] [--no-photos]
+#        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--no-photos]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
 # --furnished F: a fraction F of the rendered scenes are rooms furnished from Sweet Home 3D's
 # catalogue (issue 15); --close C: a fraction C of the viewpoints are close views of furniture;
+# --tabletop T: a fraction T of the furnished rooms' viewpoints look down at cluttered tops;
 # --no-photos: the furnished rooms get procedural materials instead of photographs (the
 # texture ablation).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
@@ -28,7 +29,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=() furnished=0 close=0 photos=1
+balance=() furnished=0 close=0 tabletop=0 photos=1
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -41,6 +42,7 @@ while [[ $# -gt 0 ]]; do
       if [[ ${2:-} =~ ^[0-9]+$ ]]; then steps=$2; shift; fi ;;
     --furnished) furnished=${2:?--furnished needs a fraction}; shift ;;
     --close) close=${2:?--close needs a fraction}; shift ;;
+    --tabletop) tabletop=${2:?--tabletop needs a fraction}; shift ;;
     --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -53,6 +55,7 @@ done
 render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
 [[ $furnished == 0 ]] || render+="&furnished=$furnished"
 [[ $close == 0 ]] || render+="&close=$close"
+[[ $tabletop == 0 ]] || render+="&tabletop=$tabletop"
 [[ $photos == 1 ]] || render+="&photos=0"
 validate=(--validate "sun3d-fragment-2=generic:$real/sun3d_xtion?prefix=frag2_"
   --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
