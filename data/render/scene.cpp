@@ -299,6 +299,25 @@ Vec3 point_on(const MeshInstance& m, Rng& rng) {
          Vec3{c * local.x + sn * local.z, local.y, -sn * local.x + c * local.z} * m.scale;
 }
 
+// How close an arm's-length view may stand: the camera's highest point, its clearance from
+// furniture, and the nearest its first surface may be.
+struct Reach {
+  double highest, clearance, nearest;
+};
+
+// Places the camera of `p` (its direction already drawn) `distance` before `target` and says
+// whether it stands where such a view can: 0.3 m up at least, inside the room and out of
+// furniture, seeing the target's surroundings first rather than a wall in between.
+bool aim_at(const Scene& s, const Vec3& target, double distance, const Reach& reach, Pose& p) {
+  const Vec3 forward = forward_of(p);
+  p.position = target - forward * distance;
+  if (p.position.y < 0.3 || p.position.y > reach.highest) return false;
+  if (!inside_room(s, p.position, 0.1) || inside_any_shape(s, p.position, reach.clearance))
+    return false;
+  const double first = trace(s, p.position, forward).t;
+  return first > reach.nearest && first < distance + 0.05;
+}
+
 // Arm's-length views of furniture, as a hand-held camera or a manipulator sees a table top or
 // a shelf: the camera 0.25-1.2 m from a point on a shape, mostly looking down at it.
 bool sample_close_pose(const Scene& s, Rng& rng, Pose& p) {
@@ -313,12 +332,7 @@ bool sample_close_pose(const Scene& s, Rng& rng, Pose& p) {
     p.yaw = uniform(rng, -M_PI, M_PI);
     p.pitch = -uniform(rng, -0.15, 1.1);
     p.roll = uniform(rng, -0.15, 0.15);
-    const Vec3 forward = forward_of(p);
-    p.position = target - forward * distance;
-    if (p.position.y < 0.3 || p.position.y > 1.8) continue;
-    if (!inside_room(s, p.position, 0.1) || inside_any_shape(s, p.position, 0.1)) continue;
-    const double first = trace(s, p.position, forward).t;
-    if (first > 0.2 && first < distance + 0.05) return true;
+    if (aim_at(s, target, distance, {1.8, 0.1, 0.2}, p)) return true;
   }
   return false;
 }
@@ -340,12 +354,7 @@ bool sample_tabletop_pose(const Scene& s, Rng& rng, Pose& p) {
     p.yaw = uniform(rng, -M_PI, M_PI);
     p.pitch = -uniform(rng, 0.1, 1.13);
     p.roll = uniform(rng, -0.1, 0.1);
-    const Vec3 forward = forward_of(p);
-    p.position = target - forward * distance;
-    if (p.position.y < 0.3 || p.position.y > 1.9) continue;
-    if (!inside_room(s, p.position, 0.1) || inside_any_shape(s, p.position, 0.05)) continue;
-    const double first = trace(s, p.position, forward).t;
-    if (first > 0.15 && first < distance + 0.05) return true;
+    if (aim_at(s, target, distance, {1.9, 0.05, 0.15}, p)) return true;
   }
   return false;
 }
