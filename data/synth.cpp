@@ -54,6 +54,11 @@ void check_synth_options(const SynthOptions& o, const std::string& where) {
          where +
              ": table-top views look at the things on furnished rooms' tables; they need "
              "furnished rooms (furnished above 0)");
+  if (o.shelf_views > 0 && !(o.furnished > 0))
+    fail(ErrorKind::kInvalidArgument,
+         where +
+             ": shelf views look into the shelves of furnished rooms; they need furnished "
+             "rooms (furnished above 0)");
   if (o.furnished > 0 && !render::FurnitureCatalog::installed())
     fail(ErrorKind::kInvalidArgument,
          where +
@@ -75,11 +80,21 @@ render::Scene synth_scene(uint64_t scene_seed, const SynthOptions& o) {
   const render::RoomKind kind =
       o.room ? *o.room : render::RoomKind(h % uint64_t(render::RoomKind::kCount));
   static const std::vector<render::SurfaceTexture> none;
+  render::FurnishOptions furnish;
+  furnish.cluttered = o.tabletop_views > 0;
+  furnish.shelving = o.shelf_views > 0;
   render::Scene scene = render::generate_furnished_scene(
-      scene_seed, kind, *catalog, o.photos ? render::installed_textures() : none,
-      o.tabletop_views > 0);
+      scene_seed, kind, *catalog, o.photos ? render::installed_textures() : none, furnish);
   scene.mesh_images = o.photos;
   return scene;
+}
+
+render::ViewMix view_mix(const SynthOptions& o) {
+  render::ViewMix mix;
+  mix.close = o.close_views;
+  mix.tabletop = o.tabletop_views;
+  mix.shelf = o.shelf_views;
+  return mix;
 }
 
 SynthView render_sample(uint64_t scene_seed, int view, const Camera& camera,
@@ -90,7 +105,7 @@ SynthView render_sample(uint64_t scene_seed, int view, const Camera& camera,
   cam.width = camera.size.width;
   cam.height = camera.size.height;
   cam.k = camera.k;
-  cam.pose = render::sample_pose(scene, rng, o.close_views, o.tabletop_views);
+  cam.pose = render::sample_pose(scene, rng, view_mix(o));
   const render::SensorEffects sensor =
       o.sensor_effects ? render::random_sensor(rng) : render::SensorEffects{};
   const render::Rendered r = render::render_view(scene, cam, o.render);
@@ -108,7 +123,7 @@ SynthView render_panorama_sample(uint64_t scene_seed, int view, const Camera& ca
                                  int panorama_width, const SynthOptions& o) {
   const render::Scene scene = synth_scene(scene_seed, o);
   std::mt19937_64 rng = view_rng(scene_seed, view);
-  const render::Pose pose = render::sample_pose(scene, rng, o.close_views, o.tabletop_views);
+  const render::Pose pose = render::sample_pose(scene, rng, view_mix(o));
   const render::SensorEffects sensor =
       o.sensor_effects ? render::random_sensor(rng) : render::SensorEffects{};
   const render::Panorama pano =

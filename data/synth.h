@@ -37,14 +37,18 @@ struct SynthOptions {
   // Fraction of viewpoints looking down at the things on a table, counter or shelf from
   // 0.35-1.2 m; above 0, furnished rooms' tops are cluttered (render::generate_furnished_scene).
   double tabletop_views = 0;
+  // Fraction of viewpoints looking into a shelf's compartment from 0.3-0.8 m; above 0,
+  // furnished rooms get shelving units (render::FurnishOptions::shelving).
+  double shelf_views = 0;
   double furnished = 0;  // fraction of scenes furnished from Sweet Home 3D's catalogue
   std::optional<render::RoomKind> room;  // furnished rooms of this kind; else any kind
   bool photos = true;  // furnished rooms' photographic textures (floors, walls, the models')
 };
 
-// The render options of a spec (spp=1..8, close=0..1, tabletop=0..1, furnished=0..1, room=KIND,
-// photos=0|1), with the defaults elsewhere. Furnished rooms need Debian's sweethome3d-furniture:
-// without it they are refused here, not when the first scene is drawn.
+// The render options of a spec (spp=1..8, close=0..1, tabletop=0..1, shelf=0..1,
+// furnished=0..1, room=KIND, photos=0|1), with the defaults elsewhere. Furnished rooms need
+// Debian's sweethome3d-furniture: without it they are refused here, not when the first scene is
+// drawn.
 SynthOptions synth_options(const std::map<std::string, std::string>& options,
                            const std::string& spec);
 
@@ -55,6 +59,9 @@ void check_synth_options(const SynthOptions& o, const std::string& where);
 // The scene of `scene_seed`: furnished (a fraction o.furnished of seeds, fixed by the seed)
 // or procedural.
 render::Scene synth_scene(uint64_t scene_seed, const SynthOptions& o);
+
+// The views `o` asks for.
+render::ViewMix view_mix(const SynthOptions& o);
 
 struct SynthView {
   Sample sample;

@@ -64,6 +64,13 @@ if(NOT last_output MATCHES "model: +camdepth-fastdepth-unet \\(version renders-3
   message(FATAL_ERROR "the shipped-model recipe's model lacks its id or version:\n${last_output}")
 endif()
 run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/real --tiny)
+# The long run's options: renders only, shelf views in furnished rooms, the weights averaged.
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/real-average --tiny
+    --renders-only --furnished 0.5 --shelf 0.5 --average 0.9)
+if(NOT EXISTS ${WORK_DIR}/real-average/average.safetensors
+   OR NOT EXISTS ${WORK_DIR}/real-average/model.safetensors)
+  message(FATAL_ERROR "real_camera_model.sh --average left no weight average in its run")
+endif()
 run(0 ${BIN_DIR}/camdepth model import ${shared}/pretrained/fastdepth_nyu.safetensors
     --arch ${SOURCE_DIR}/models/arch/fastdepth.json --out ${WORK_DIR}/fastdepth-nyu.safetensors)
 run(0 ${SOURCE_DIR}/tools/experiments/real_cameras.sh ${WORK_DIR}/table ${WORK_DIR}/real/model.safetensors

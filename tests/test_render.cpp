@@ -429,15 +429,20 @@ TEST(FurnishedRooms, SpecOptionsAreChecked) {
   EXPECT_THROW(data::synth_options({{"furnished", "1.5"}}, "render:?furnished=1.5"), Error);
   EXPECT_THROW(data::synth_options({{"tabletop", "0.5"}}, "render:?tabletop=0.5"), Error)
       << "table-top views need furnished rooms";
+  EXPECT_THROW(data::synth_options({{"shelf", "0.5"}}, "render:?shelf=0.5"), Error)
+      << "shelf views need furnished rooms";
   if (!FurnitureCatalog::installed()) GTEST_SKIP() << "sweethome3d-furniture is not installed";
   EXPECT_DOUBLE_EQ(data::synth_options({{"furnished", "0.5"}}, "render:").furnished, 0.5);
   EXPECT_EQ(data::synth_options({{"room", "office"}}, "render:").room, RoomKind::kOffice);
   EXPECT_DOUBLE_EQ(
       data::synth_options({{"furnished", "1"}, {"tabletop", "0.3"}}, "render:").tabletop_views,
       0.3);
+  EXPECT_DOUBLE_EQ(
+      data::synth_options({{"furnished", "1"}, {"shelf", "0.2"}}, "render:").shelf_views, 0.2);
   for (const char* bad : {"1.5", "-0.1", "some"})
-    EXPECT_THROW(data::synth_options({{"furnished", "1"}, {"tabletop", bad}}, "render:"), Error)
-        << bad;
+    for (const char* key : {"tabletop", "shelf"})
+      EXPECT_THROW(data::synth_options({{"furnished", "1"}, {key, bad}}, "render:"), Error)
+          << key << "=" << bad;
 }
 
 // Cluttered rooms carry more on their tops; table-top views look down at those things from
@@ -453,8 +458,10 @@ TEST(FurnishedRooms, TabletopViewsLookDownAtClutteredTopsFromArmsLength) {
   long plain = 0, cluttered = 0;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
     plain += things_on_tops(generate_furnished_scene(seed, RoomKind::kKitchen, *catalog, {}));
+    FurnishOptions crowded;
+    crowded.cluttered = true;
     cluttered +=
-        things_on_tops(generate_furnished_scene(seed, RoomKind::kKitchen, *catalog, {}, true));
+        things_on_tops(generate_furnished_scene(seed, RoomKind::kKitchen, *catalog, {}, crowded));
   }
   EXPECT_GT(cluttered, 2 * plain) << plain << " things on tops, cluttered " << cluttered;
 
@@ -467,7 +474,9 @@ TEST(FurnishedRooms, TabletopViewsLookDownAtClutteredTopsFromArmsLength) {
     const Scene scene = data::synth_scene(seed, o);
     ASSERT_GT(things_on_tops(scene), 0) << "seed " << seed;
     std::mt19937_64 rng(seed);
-    const Pose p = sample_pose(scene, rng, 0, 1);
+    ViewMix tabletop;
+    tabletop.tabletop = 1;
+    const Pose p = sample_pose(scene, rng, tabletop);
     EXPECT_LT(p.pitch, -0.09) << "seed " << seed << ": looking down";
     const Vec3 forward{std::sin(p.yaw) * std::cos(p.pitch), std::sin(p.pitch),
                        std::cos(p.yaw) * std::cos(p.pitch)};
@@ -485,6 +494,72 @@ TEST(FurnishedRooms, TabletopViewsLookDownAtClutteredTopsFromArmsLength) {
   std::sort(medians.begin(), medians.end());
   EXPECT_GT(medians.front(), 0.15f);
   EXPECT_LT(medians[medians.size() / 2], 1.3f) << "table-top distance, not the room's";
+}
+
+// Shelving units are boards round open compartments against a wall, things standing inside
+// them; shelf views look into one compartment from just outside it, so that what they see is a
+// shelf bin's half a metre (the RealSense F200's), not the room.
+TEST(FurnishedRooms, ShelfViewsLookIntoCompartmentsFromJustOutside) {
+  const auto catalog = FurnitureCatalog::installed();
+  if (!catalog) GTEST_SKIP() << "sweethome3d-furniture is not installed (tools/install-deps.sh)";
+  FurnishOptions shelving;
+  shelving.shelving = true;
+  long things_inside = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const Scene plain = generate_furnished_scene(seed, RoomKind::kOffice, *catalog, {});
+    EXPECT_TRUE(plain.compartments.empty());
+    const Scene s = generate_furnished_scene(seed, RoomKind::kOffice, *catalog, {}, shelving);
+    ASSERT_FALSE(s.compartments.empty()) << "seed " << seed;
+    for (const Compartment& c : s.compartments) {
+      // The boards close every side of a compartment but the one it faces.
+      const Vec3 mid = (c.inside.lo + c.inside.hi) * 0.5;
+      for (const Vec3& side : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0},
+                               Vec3{0, 0, 1}, Vec3{0, 0, -1}}) {
+        const double across = std::abs(dot(side, c.inside.hi - c.inside.lo));
+        const double t = trace(s, mid, side).t;
+        if (dot(side, c.facing) > 0.5) continue;  // the opening: things or the room beyond
+        EXPECT_LE(t, across / 2 + 1e-6) << "seed " << seed << ": a compartment open sideways";
+      }
+      for (const MeshInstance& m : s.meshes) {
+        const Vec3 p = m.position;
+        things_inside += p.x > c.inside.lo.x && p.x < c.inside.hi.x && p.z > c.inside.lo.z &&
+                         p.z < c.inside.hi.z && std::abs(p.y - c.inside.lo.y) < 1e-9;
+      }
+    }
+  }
+  EXPECT_GT(things_inside, 4) << "things stand in the compartments";
+
+  data::SynthOptions o =
+      data::synth_options({{"room", "office"}, {"shelf", "1"}, {"photos", "0"}}, "render:");
+  o.sensor_effects = false;
+  const data::Camera cam{{64, 48}, {55, 55, 32, 24}};
+  std::vector<float> medians;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    const Scene scene = data::synth_scene(seed, o);
+    std::mt19937_64 rng(seed);
+    ViewMix shelf;
+    shelf.shelf = 1;
+    const Pose p = sample_pose(scene, rng, shelf);
+    bool outside_a_compartment_it_faces = false;
+    for (const Compartment& c : scene.compartments) {
+      const Vec3 to = (c.inside.lo + c.inside.hi) * 0.5 - p.position;
+      const double front = std::max(dot(c.inside.lo, c.facing), dot(c.inside.hi, c.facing));
+      outside_a_compartment_it_faces |=
+          dot(p.position, c.facing) > front && length(to) < 1.0 && dot(to, c.facing) < 0;
+    }
+    EXPECT_TRUE(outside_a_compartment_it_faces) << "seed " << seed;
+    const data::SynthView v = data::render_sample(seed, 0, cam, o);
+    std::vector<float> depth;
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 64; ++x)
+        if (v.sample.depth.at<float>(y, x) > 0) depth.push_back(v.sample.depth.at<float>(y, x));
+    ASSERT_GT(depth.size(), 64u * 48 / 2) << "seed " << seed;
+    std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
+    medians.push_back(depth[depth.size() / 2]);
+  }
+  std::sort(medians.begin(), medians.end());
+  EXPECT_GT(medians.front(), 0.1f);
+  EXPECT_LT(medians[medians.size() / 2], 0.9f) << "a shelf bin's distance, not the room's";
 }
 
 }  // namespace

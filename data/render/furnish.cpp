@@ -91,7 +91,16 @@ struct Aabb {
     return lo.x < o.hi.x - margin && o.lo.x < hi.x - margin && lo.y < o.hi.y - margin &&
            o.lo.y < hi.y - margin && lo.z < o.hi.z - margin && o.lo.z < hi.z - margin;
   }
+  bool within(const Aabb& o, double margin) const {
+    return lo.x >= o.lo.x - margin && hi.x <= o.hi.x + margin && lo.y >= o.lo.y - margin &&
+           hi.y <= o.hi.y + margin && lo.z >= o.lo.z - margin && hi.z <= o.hi.z + margin;
+  }
 };
+
+Aabb spanning(const Vec3& a, const Vec3& b) {
+  return {{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
+          {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+}
 
 // A wall of the room seen from inside: it starts at `origin`, runs along `along` for
 // `length` metres, and `inward` points into the room.
@@ -103,8 +112,15 @@ struct Wall {
 
 class Planner {
  public:
-  Planner(Scene& scene, const FurnitureCatalog& catalog, Rng& rng, RoomKind kind, bool cluttered)
-      : scene_(scene), catalog_(catalog), rng_(rng), kind_(kind), cluttered_(cluttered) {
+  // `shelf_material`: the material of shelving units (FurnishOptions::shelving).
+  Planner(Scene& scene, const FurnitureCatalog& catalog, Rng& rng, RoomKind kind,
+          const FurnishOptions& options, int shelf_material)
+      : scene_(scene),
+        catalog_(catalog),
+        rng_(rng),
+        kind_(kind),
+        options_(options),
+        shelf_material_(shelf_material) {
     const Categories c = categories_of(kind);
     const auto& pieces = catalog.pieces();
     for (size_t i = 0; i < pieces.size(); ++i) {
@@ -131,6 +147,12 @@ class Planner {
     if (kind_ == RoomKind::kKitchen || chance(rng_, 0.3)) {
       const int mounted = kind_ == RoomKind::kKitchen ? 2 + pick(rng_, 5) : 1 + pick(rng_, 2);
       for (int i = 0; i < mounted; ++i) against_wall(Role::kWallMounted, pick_wall(), -1);
+    }
+    if (options_.shelving) {
+      const int units = 1 + pick(rng_, 2);
+      // A small room may refuse a unit on one wall and take it on another.
+      for (int i = 0, tries = 0; i < units && tries < 4 * units; ++tries)
+        if (shelving_unit(pick_wall())) ++i;
     }
     std::vector<int> order{0, 1, 2, 3};
     std::shuffle(order.begin(), order.end(), rng_);
@@ -169,12 +191,16 @@ class Planner {
   }
 
   // Places piece `i` if it fits: inside the room, clear of everything placed (but `host`, the
-  // piece it stands on). Returns the instance's index or -1.
-  int place(size_t i, const Vec3& position, double yaw, double wall_margin, int host = -1) {
+  // piece it stands on, and `unit`, the shelving unit it stands in). Returns the instance's
+  // index or -1.
+  int place(size_t i, const Vec3& position, double yaw, double wall_margin, int host = -1,
+            int unit = -1) {
     const Aabb box = box_of(i, position, yaw);
     if (!inside_room(box, wall_margin)) return -1;
     for (size_t k = 0; k < placed_.size(); ++k)
       if (int(k) != host && box.overlaps(placed_[k], 0.005)) return -1;
+    for (size_t k = 0; k < units_.size(); ++k)
+      if (int(k) != unit && box.overlaps(units_[k], 0.005)) return -1;
     std::shared_ptr<const Mesh> mesh;
     try {
       mesh = catalog_.mesh(i);
@@ -264,6 +290,83 @@ class Planner {
     return i;
   }
 
+  // A shelving unit of open compartments (1-4 across, 2-5 high) with its back against `wall`,
+  // built of boards, a few things in each compartment.
+  bool shelving_unit(const Wall& wall) {
+    const int columns = 1 + pick(rng_, 4), rows = 2 + pick(rng_, 4);
+    const double cell_w = uniform(rng_, 0.25, 0.5), cell_h = uniform(rng_, 0.22, 0.45);
+    const double depth = uniform(rng_, 0.28, 0.45), board = uniform(rng_, 0.012, 0.03);
+    const double plinth = uniform(rng_, 0.0, 0.35);
+    const double width = columns * (cell_w + board) + board;
+    const double height = plinth + rows * (cell_h + board) + board;
+    if (width + 0.1 > wall.length || height > scene_.room[0].hi.y - 0.05) return false;
+    const double at = uniform(rng_, 0.05 + width / 2, wall.length - 0.05 - width / 2);
+    // The unit's frame: x along the wall from its centre, y up, z out of the wall.
+    const Vec3 origin = wall.origin + wall.along * at + wall.inward * 0.01;
+    auto world = [&](double x, double y, double z) {
+      return origin + wall.along * x + Vec3{0, y, 0} + wall.inward * z;
+    };
+    // People and robots reach into shelves: the floor before the unit stays clear.
+    const Aabb extent = spanning(world(-width / 2, 0, 0), world(width / 2, height, depth + 0.5));
+    if (!inside_room(extent, 0.0)) return false;
+    for (const Aabb& other : placed_)
+      if (extent.overlaps(other, 0.005)) return false;
+    for (const Aabb& other : units_)
+      if (extent.overlaps(other, 0.005)) return false;
+    units_.push_back(extent);
+    const int unit = int(units_.size()) - 1;
+    auto panel = [&](double x0, double x1, double y0, double y1, double z0, double z1) {
+      scene_.shapes.push_back({ShapeKind::kBox,
+                               world((x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2),
+                               {(x1 - x0) / 2, (y1 - y0) / 2, (z1 - z0) / 2},
+                               wall.yaw(),
+                               shelf_material_});
+    };
+    panel(-width / 2, width / 2, 0, height, 0, board);  // the back
+    for (int c = 0; c <= columns; ++c) {
+      const double x = -width / 2 + c * (cell_w + board);
+      panel(x, x + board, 0, height, board, depth);
+    }
+    for (int r = 0; r <= rows; ++r) {
+      const double y = plinth + r * (cell_h + board);
+      panel(-width / 2, width / 2, y, y + board, board, depth);
+    }
+    if (plinth > 0.02) panel(-width / 2, width / 2, 0, plinth, depth - board, depth);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < columns; ++c) {
+        const double x = -width / 2 + board + c * (cell_w + board);
+        const double y = plinth + board + r * (cell_h + board);
+        const Aabb inside = spanning(world(x, y, board), world(x + cell_w, y + cell_h, depth));
+        scene_.compartments.push_back({{inside.lo, inside.hi}, wall.inward});
+        fill_compartment(inside, y, wall.yaw(), unit);
+      }
+    // Stores and stockrooms light their shelves: sometimes a lamp before the unit.
+    if (chance(rng_, 0.5)) {
+      const double power = uniform(rng_, 0.5, 2.0);
+      const double ahead = uniform(rng_, 0.8, 1.6);
+      const double up = std::min(height + 0.3, scene_.room[0].hi.y - 0.05);
+      scene_.lights.push_back({world(0, up, ahead), Vec3{1, 0.98, 0.95} * power});
+    }
+    return true;
+  }
+
+  // One to five hand-sized things standing on the floor of a compartment (`floor` its
+  // height), inside it and apart, turned to face its opening or sideways; many draws do not
+  // fit, so there are more draws than things.
+  void fill_compartment(const Aabb& inside, double floor, double facing_yaw, int unit) {
+    const int items = 1 + pick(rng_, 5);
+    for (int k = 0, placed = 0; k < 6 * items && placed < items; ++k) {
+      const int i = hand_sized_piece();
+      if (i < 0) return;
+      const Vec3 position{uniform(rng_, inside.lo.x, inside.hi.x), floor,
+                          uniform(rng_, inside.lo.z, inside.hi.z)};
+      const int quarter_turns = pick(rng_, 4);
+      const double yaw = facing_yaw + quarter_turns * M_PI / 2 + uniform(rng_, -0.25, 0.25);
+      if (!box_of(size_t(i), position, yaw).within(inside, 0.002)) continue;
+      if (place(size_t(i), position, yaw, 0.0, -1, unit) >= 0) ++placed;
+    }
+  }
+
   // A table with chairs round it, and a free-standing piece or two.
   void centre_pieces() {
     const Box& r = scene_.room[0];
@@ -315,13 +418,14 @@ class Planner {
       const MeshInstance host = scene_.meshes[h];
       const FurniturePiece& p = catalog_.pieces()[size_t(host.piece)];
       const double top = p.drop_on_top >= 0 ? p.drop_on_top : p.height;
-      if (p.elevation > 0 || !holds_things(p, top)) continue;
-      const int items = cluttered_ ? 3 + pick(rng_, 8) : pick(rng_, 5);
+      const bool standing_on_something = host.position.y > p.elevation + 1e-9;
+      if (p.elevation > 0 || standing_on_something || !holds_things(p, top)) continue;
+      const int items = options_.cluttered ? 3 + pick(rng_, 8) : pick(rng_, 5);
       const double cy = std::cos(host.yaw), sy = std::sin(host.yaw);
       // A crowded top refuses many draws (they would overlap what stands there): try more.
-      const int draws = cluttered_ ? 4 * items : items;
+      const int draws = options_.cluttered ? 4 * items : items;
       for (int k = 0, placed = 0; k < draws && placed < items; ++k) {
-        const int i = cluttered_ ? hand_sized_piece() : pick_piece(Role::kSmall);
+        const int i = options_.cluttered ? hand_sized_piece() : pick_piece(Role::kSmall);
         if (i < 0) return;
         const FurniturePiece& s = catalog_.pieces()[size_t(i)];
         const double room_x = (p.width - s.width) / 2 - 0.03,
@@ -340,10 +444,12 @@ class Planner {
   const FurnitureCatalog& catalog_;
   Rng& rng_;
   RoomKind kind_;
-  bool cluttered_;
+  FurnishOptions options_;
+  int shelf_material_;
   std::vector<size_t> pools_[int(Role::kCount)];
   std::array<Wall, 4> walls_;
-  std::vector<Aabb> placed_;
+  std::vector<Aabb> placed_;  // one per scene_.meshes entry, in its order
+  std::vector<Aabb> units_;   // shelving units (built of shapes) and the floor before them
 };
 
 // A photographic texture of `category` as a material, or a procedural one.
@@ -387,7 +493,8 @@ std::string room_kind_names() {
 }
 
 Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCatalog& catalog,
-                               const std::vector<SurfaceTexture>& textures, bool cluttered) {
+                               const std::vector<SurfaceTexture>& textures,
+                               const FurnishOptions& options) {
   Rng r(seed * 0xD1B54A32D192ED03ull + uint64_t(kind) * 0x94D049BB133111EBull + 7);
   Scene s;
   s.materials.push_back(surface_material(r, textures, "Floor", 0.8, 1));
@@ -420,7 +527,12 @@ Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCata
   // Robots' cameras ride low, people hold theirs at chest or eye height.
   s.camera_low = 0.3;
   s.camera_high = 1.8;
-  Planner(s, catalog, r, kind, cluttered).furnish();
+  int shelf_material = -1;
+  if (options.shelving) {  // painted metal, or wood
+    shelf_material = int(s.materials.size());
+    s.materials.push_back(random_material(r, chance(r, 0.5) ? 2 : 0));
+  }
+  Planner(s, catalog, r, kind, options, shelf_material).furnish();
   return s;
 }
 

@@ -16,11 +16,19 @@ const char* room_kind_name(RoomKind kind);  // "kitchen", "living-room", ...
 std::optional<RoomKind> parse_room_kind(const std::string& name);
 std::string room_kind_names();  // "kitchen, living-room, ..." for messages
 
-// Deterministic for (seed, kind, cluttered) and the catalogue. `textures` may be empty: the
-// surfaces are procedural then. Pieces whose model cannot be read are skipped. `cluttered`: the
-// tables, counters and shelves carry up to 10 things each instead of 0-4, mostly hand-sized
-// (30 cm across at most), as the table tops that robots' cameras look at do.
+struct FurnishOptions {
+  // The tables, counters and shelves carry up to 10 things each instead of 0-4, mostly
+  // hand-sized (30 cm across at most), as the table tops that robots' cameras look at do.
+  bool cluttered = false;
+  // One or two shelving units of open compartments stand against the walls, a few things in
+  // each compartment, as in stores, stockrooms and picking cells (Scene::compartments).
+  bool shelving = false;
+};
+
+// Deterministic for (seed, kind, options) and the catalogue. `textures` may be empty: the
+// surfaces are procedural then. Pieces whose model cannot be read are skipped.
 Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCatalog& catalog,
-                               const std::vector<SurfaceTexture>& textures, bool cluttered = false);
+                               const std::vector<SurfaceTexture>& textures,
+                               const FurnishOptions& options = {});
 
 }  // namespace camdepth::render

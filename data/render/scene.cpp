@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "data/render/mesh.h"
 #include "data/render/random.h"
@@ -359,16 +360,48 @@ bool sample_tabletop_pose(const Scene& s, Rng& rng, Pose& p) {
   return false;
 }
 
+// How far along `facing` the front and the back of a compartment are.
+std::pair<double, double> front_and_back(const Compartment& c) {
+  const double a = dot(c.inside.lo, c.facing), b = dot(c.inside.hi, c.facing);
+  return {std::max(a, b), std::min(a, b)};
+}
+
+// A picking robot's or a stock-taking camera looks into one shelf bin from just outside it,
+// nearly level, the things in the bin and its walls filling the view (the RealSense F200's
+// scene); the target is a point in the back of the compartment, so the bin is seen into.
+bool sample_shelf_pose(const Scene& s, Rng& rng, Pose& p) {
+  if (s.compartments.empty()) return false;
+  for (int tries = 0; tries < 200; ++tries) {
+    const Compartment& c = s.compartments[size_t(pick(rng, int(s.compartments.size())))];
+    const Box& in = c.inside;
+    Vec3 target{uniform(rng, in.lo.x, in.hi.x),
+                in.lo.y + (in.hi.y - in.lo.y) * uniform(rng, 0.05, 0.6),
+                uniform(rng, in.lo.z, in.hi.z)};
+    const auto [front, back] = front_and_back(c);
+    const double depth = back + uniform(rng, 0.0, 0.6) * (front - back);  // the back of the bin
+    target = target + c.facing * (depth - dot(target, c.facing));
+    p.yaw = std::atan2(-c.facing.x, -c.facing.z) + uniform(rng, -0.4, 0.4);
+    p.pitch = -uniform(rng, -0.15, 0.55);
+    p.roll = uniform(rng, -0.1, 0.1);
+    const double distance = uniform(rng, 0.3, 0.8);
+    if (!aim_at(s, target, distance, {1.9, 0.05, 0.08}, p) ||
+        dot(p.position, c.facing) < front + 0.02)
+      continue;
+    // Into the bin, not at the edge of a board in front of it.
+    if (trace(s, p.position, forward_of(p)).t > 0.7 * distance) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
-Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction,
-                 double tabletop_fraction) {
+Pose sample_pose(const Scene& s, std::mt19937_64& rng, const ViewMix& mix) {
   Pose p;
   // Each kind of view is drawn only when asked for, so that renders without it stay as they
   // were.
-  if (tabletop_fraction > 0 && chance(rng, tabletop_fraction) && sample_tabletop_pose(s, rng, p))
-    return p;
-  if (close_fraction > 0 && chance(rng, close_fraction) && sample_close_pose(s, rng, p)) return p;
+  if (mix.shelf > 0 && chance(rng, mix.shelf) && sample_shelf_pose(s, rng, p)) return p;
+  if (mix.tabletop > 0 && chance(rng, mix.tabletop) && sample_tabletop_pose(s, rng, p)) return p;
+  if (mix.close > 0 && chance(rng, mix.close) && sample_close_pose(s, rng, p)) return p;
   const Box& main = s.room[0];
   const Vec3 centre = (main.lo + main.hi) * 0.5;
   for (int tries = 0; tries < 200; ++tries) {

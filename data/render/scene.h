@@ -55,6 +55,13 @@ struct Box {
   Vec3 lo, hi;
 };
 
+// The open inside of a shelf's compartment (axis-aligned, as the walls it stands against),
+// and the direction its open side faces.
+struct Compartment {
+  Box inside;
+  Vec3 facing;
+};
+
 class Mesh;
 // A catalogue piece standing in the room: its mesh (bottom centre at the origin) placed at
 // `position`, turned by `yaw` about the vertical and scaled by `scale`.
@@ -73,6 +80,7 @@ struct Scene {
   std::vector<Shape> shapes;
   std::vector<MeshInstance> meshes;
   std::vector<Box> openings;  // windows: a ray leaving the room through one sees the sky
+  std::vector<Compartment> compartments;  // shelves' compartments, for views into them
   std::vector<Light> lights;
   Vec3 ambient;
   Vec3 sky;  // radiance where no surface is hit (times sky_image's colour there, if any)
@@ -92,15 +100,22 @@ struct Pose {
   double yaw = 0, pitch = 0, roll = 0;
 };
 
+// What share of the views are each kind of close view; the rest look across the room.
+struct ViewMix {
+  double close = 0, tabletop = 0, shelf = 0;
+};
+
 // A plausible hand-held or robot-mounted viewpoint: inside the room, outside furniture,
-// the scene's camera heights (0.4-2 m; furnished rooms 0.3-1.8 m), not staring into a wall at arm's
-// length. With probability `close_fraction` instead a close view of a piece of furniture (its first
-// surface 0.2-1.25 m away, the camera 0.3-1.8 m high), as table-top and shelf cameras see. With
-// probability `tabletop_fraction` (drawn first, and only when above 0) a table-top view: the
-// camera 0.35-1.2 m from the things standing on a table, counter or shelf, looking down at them
-// (6-65 degrees) as a manipulator's or a hand-held camera does; scenes with nothing on a top
-// get one of the other views.
-Pose sample_pose(const Scene& s, std::mt19937_64& rng, double close_fraction = 0,
-                 double tabletop_fraction = 0);
+// the scene's camera heights (0.4-2 m; furnished rooms 0.3-1.8 m), not staring into a wall at
+// arm's length. Of the kinds of `mix`, each drawn only when above 0 and in this order:
+// - shelf: a view into one of the scene's shelf compartments from just outside it, the
+//   camera 0.3-0.8 m from the things inside, nearly level, as a picking robot's camera sees a
+//   shelf bin;
+// - tabletop: the camera 0.35-1.2 m from the things standing on a table, counter or shelf,
+//   looking down at them (6-65 degrees) as a manipulator's or a hand-held camera does;
+// - close: a close view of a piece of furniture (its first surface 0.2-1.25 m away, the camera
+//   0.3-1.8 m high), as table-top and shelf cameras see.
+// Scenes without what a kind looks at get one of the other views.
+Pose sample_pose(const Scene& s, std::mt19937_64& rng, const ViewMix& mix = {});
 
 }  // namespace camdepth::render

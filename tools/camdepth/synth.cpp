@@ -49,6 +49,8 @@ int synth(const Args& a) {
   if (a.has("tabletop")) o.tabletop_views = a.number("tabletop");
   if (!(o.tabletop_views >= 0 && o.tabletop_views <= 1))
     throw UsageError("--tabletop is a fraction 0..1");
+  if (a.has("shelf")) o.shelf_views = a.number("shelf");
+  if (!(o.shelf_views >= 0 && o.shelf_views <= 1)) throw UsageError("--shelf is a fraction 0..1");
   if (a.has("room")) {
     o.room = render::parse_room_kind(a.get("room"));
     if (!o.room) throw UsageError("--room is one of " + render::room_kind_names());
@@ -122,6 +124,9 @@ Command synth_command() {
            {"tabletop", "FRACTION",
             "the fraction of views looking down at the things on cluttered tables, counters "
             "and shelves (furnished rooms), 0..1"},
+           {"shelf", "FRACTION",
+            "the fraction of views into the compartments of shelving units (furnished rooms), "
+            "0..1"},
            {"furnished", "FRACTION",
             "the fraction of rooms furnished from Sweet Home 3D's catalogue, 0..1"},
            {"room", "KIND",

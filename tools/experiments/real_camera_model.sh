@@ -6,15 +6,18 @@
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
-#        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--no-photos]
+#        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--no-photos]
+#        [--average DECAY] [--validate-every N]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
 # --furnished F: a fraction F of the rendered scenes are rooms furnished from Sweet Home 3D's
 # catalogue (issue 15); --close C: a fraction C of the viewpoints are close views of furniture;
 # --tabletop T: a fraction T of the furnished rooms' viewpoints look down at cluttered tops;
+# --shelf S: a fraction S of the furnished rooms' viewpoints look into shelf compartments;
 # --no-photos: the furnished rooms get procedural materials instead of photographs (the
-# texture ablation).
+# texture ablation). --average DECAY: validate and export an exponential moving average of the
+# weights (camdepth-train --average). --validate-every N: validate every N steps (500).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
 # --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
@@ -29,7 +32,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=() furnished=0 close=0 tabletop=0 photos=1
+balance=() furnished=0 close=0 tabletop=0 shelf=0 photos=1 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -43,6 +46,9 @@ while [[ $# -gt 0 ]]; do
     --furnished) furnished=${2:?--furnished needs a fraction}; shift ;;
     --close) close=${2:?--close needs a fraction}; shift ;;
     --tabletop) tabletop=${2:?--tabletop needs a fraction}; shift ;;
+    --shelf) shelf=${2:?--shelf needs a fraction}; shift ;;
+    --average) average=(--average "${2:?--average needs a decay}"); shift ;;
+    --validate-every) validate_every=${2:?--validate-every needs a number of steps}; shift ;;
     --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -56,6 +62,7 @@ render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
 [[ $furnished == 0 ]] || render+="&furnished=$furnished"
 [[ $close == 0 ]] || render+="&close=$close"
 [[ $tabletop == 0 ]] || render+="&tabletop=$tabletop"
+[[ $shelf == 0 ]] || render+="&shelf=$shelf"
 [[ $photos == 1 ]] || render+="&photos=0"
 validate=(--validate "sun3d-fragment-2=generic:$real/sun3d_xtion?prefix=frag2_"
   --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
@@ -63,11 +70,10 @@ if [[ ${#real_data[@]} -eq 0 ]]; then
   validate+=(--validate "sun3d-fragment-1=generic:$real/sun3d_xtion?prefix=frag1_"
     --validate "realsense-f200=generic:$real/realsense_f200_apc")
 fi
-validate_every=500
 if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
 "$bin/camdepth-train" --arch "$arch" --init-encoder "$encoder" "${balance[@]}" \
   --data "$render" --data "$render" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range 1,1.5 --render-augment 0.5 --lr 2e-4 --warmup 200 --schedule cosine \
-  --steps "$steps" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" \
+  --steps "$steps" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" "${average[@]}" \
   "${validate[@]}" --validate-every "$validate_every"
