@@ -520,10 +520,17 @@ TEST(FurnishedRooms, ShelfViewsLookIntoCompartmentsFromJustOutside) {
         if (dot(side, c.facing) > 0.5) continue;  // the opening: things or the room beyond
         EXPECT_LE(t, across / 2 + 1e-6) << "seed " << seed << ": a compartment open sideways";
       }
+      // What reaches into a compartment stands inside it: nothing else intrudes.
+      const Extent bin{{c.inside.lo.x, c.inside.lo.y, c.inside.lo.z},
+                       {c.inside.hi.x, c.inside.hi.y, c.inside.hi.z}};
       for (const MeshInstance& m : s.meshes) {
-        const Vec3 p = m.position;
-        things_inside += p.x > c.inside.lo.x && p.x < c.inside.hi.x && p.z > c.inside.lo.z &&
-                         p.z < c.inside.hi.z && std::abs(p.y - c.inside.lo.y) < 1e-9;
+        const FurniturePiece& piece = catalog->pieces()[size_t(m.piece)];
+        const Extent e = extent_of(m, piece);
+        if (!overlap(e, bin, 0.006)) continue;
+        for (int a = 0; a < 3; ++a)
+          EXPECT_TRUE(e.lo[a] >= bin.lo[a] - 0.003 && e.hi[a] <= bin.hi[a] + 0.003)
+              << "seed " << seed << ": " << piece.name << " reaches into a compartment";
+        things_inside += std::abs(m.position.y - c.inside.lo.y) < 1e-9;
       }
     }
   }
