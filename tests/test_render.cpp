@@ -445,6 +445,19 @@ TEST(FurnishedRooms, SpecOptionsAreChecked) {
           << key << "=" << bad;
 }
 
+// The depths of the pixels with a depth, and their median.
+std::vector<float> valid_depths(const cv::Mat& depth) {
+  std::vector<float> out;
+  for (int y = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x)
+      if (depth.at<float>(y, x) > 0) out.push_back(depth.at<float>(y, x));
+  return out;
+}
+float median(std::vector<float> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
 // Cluttered rooms carry more on their tops; table-top views look down at those things from
 // arm's length, so the depth they see is that of a real table-top camera (0.4-1.2 m), not the
 // room's.
@@ -483,13 +496,9 @@ TEST(FurnishedRooms, TabletopViewsLookDownAtClutteredTopsFromArmsLength) {
     const double first = trace(scene, p.position, forward).t;
     EXPECT_TRUE(first > 0.15 && first < 1.25) << "seed " << seed << ": first surface " << first;
     const data::SynthView v = data::render_sample(seed, 0, cam, o);
-    std::vector<float> depth;
-    for (int y = 0; y < 48; ++y)
-      for (int x = 0; x < 64; ++x)
-        if (v.sample.depth.at<float>(y, x) > 0) depth.push_back(v.sample.depth.at<float>(y, x));
+    std::vector<float> depth = valid_depths(v.sample.depth);
     ASSERT_GT(depth.size(), 64u * 48 / 2) << "seed " << seed;
-    std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
-    medians.push_back(depth[depth.size() / 2]);
+    medians.push_back(median(depth));
   }
   std::sort(medians.begin(), medians.end());
   EXPECT_GT(medians.front(), 0.15f);
@@ -556,13 +565,9 @@ TEST(FurnishedRooms, ShelfViewsLookIntoCompartmentsFromJustOutside) {
     }
     EXPECT_TRUE(outside_a_compartment_it_faces) << "seed " << seed;
     const data::SynthView v = data::render_sample(seed, 0, cam, o);
-    std::vector<float> depth;
-    for (int y = 0; y < 48; ++y)
-      for (int x = 0; x < 64; ++x)
-        if (v.sample.depth.at<float>(y, x) > 0) depth.push_back(v.sample.depth.at<float>(y, x));
+    std::vector<float> depth = valid_depths(v.sample.depth);
     ASSERT_GT(depth.size(), 64u * 48 / 2) << "seed " << seed;
-    std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
-    medians.push_back(depth[depth.size() / 2]);
+    medians.push_back(median(depth));
   }
   std::sort(medians.begin(), medians.end());
   EXPECT_GT(medians.front(), 0.1f);
