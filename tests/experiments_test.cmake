@@ -71,6 +71,20 @@ if(NOT EXISTS ${WORK_DIR}/real-average/average.safetensors
    OR NOT EXISTS ${WORK_DIR}/real-average/model.safetensors)
   message(FATAL_ERROR "real_camera_model.sh --average left no weight average in its run")
 endif()
+# Kept in the repository and restored on a fresh machine, the run resumes at its last step.
+set(keep ${SOURCE_DIR}/tools/experiments/keep_run.py)
+run(0 ${keep} save ${WORK_DIR}/real-average ${WORK_DIR}/kept)
+run(0 ${keep} restore ${WORK_DIR}/kept ${WORK_DIR}/restored)
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/restored --tiny
+    --renders-only --furnished 0.5 --shelf 0.5 --average 0.9)
+if(NOT last_output MATCHES "resuming [^\n]*restored at step 3")
+  message(FATAL_ERROR "the restored run did not resume at its step:\n${last_output}")
+endif()
+run(0 ${CMAKE_COMMAND} -E compare_files ${WORK_DIR}/real-average/model.safetensors
+    ${WORK_DIR}/restored/model.safetensors)
+file(REMOVE ${WORK_DIR}/kept/optimizer-3.pt)
+run(2 ${keep} save ${WORK_DIR}/kept ${WORK_DIR}/kept-again)
+run(2 ${keep} save ${WORK_DIR}/no-such-run ${WORK_DIR}/kept-again)
 run(0 ${BIN_DIR}/camdepth model import ${shared}/pretrained/fastdepth_nyu.safetensors
     --arch ${SOURCE_DIR}/models/arch/fastdepth.json --out ${WORK_DIR}/fastdepth-nyu.safetensors)
 run(0 ${SOURCE_DIR}/tools/experiments/real_cameras.sh ${WORK_DIR}/table ${WORK_DIR}/real/model.safetensors
