@@ -152,21 +152,25 @@ TEST(Conv2d, PlainInputMatchesReference) {
 
 TEST(Conv2d, ConcatenatedInputWithPaddedSegments) {
   // Input of two segments, each padded to 16 lanes on the device: 6 maps + 21 features
-  // (blocks of 6, 16 and 5 lanes), and 6 + 37 (6, 16, 16, 5), directly and by Winograd. The
-  // kernels skip the unused lanes of the first and the last block.
+  // (blocks of 6, 16 and 5 lanes), and 6 + 37 (6, 16, 16, 5), 3x3 directly and by Winograd,
+  // and 1x1. The 3x3 kernels skip the unused lanes of the first and the last block; the 1x1
+  // kernels compute them whole.
   struct Case {
     int features;
     ConvAlgorithm algorithm;
+    int kernel;
   };
-  for (const Case& k : {Case{21, ConvAlgorithm::kDirect}, Case{37, ConvAlgorithm::kDirect},
-                        Case{21, ConvAlgorithm::kWinograd}, Case{37, ConvAlgorithm::kWinograd}}) {
+  for (const Case& k :
+       {Case{21, ConvAlgorithm::kDirect, 3}, Case{37, ConvAlgorithm::kDirect, 3},
+        Case{21, ConvAlgorithm::kWinograd, 3}, Case{37, ConvAlgorithm::kWinograd, 3},
+        Case{21, ConvAlgorithm::kDirect, 1}, Case{37, ConvAlgorithm::kDirect, 1}}) {
     std::mt19937 rng(5 + k.features);
-    const int n = 1, h = 11, w = 13, cout = 24, cin = 6 + k.features;
+    const int n = 1, h = 11, w = 13, cout = 24, cin = 6 + k.features, taps = k.kernel * k.kernel;
     const ref::Tensor cat = random_tensor(rng, n, cin, h, w);
-    ConvWeights wt{random_floats(rng, size_t(cout) * cin * 9), random_floats(rng, cout)};
+    ConvWeights wt{random_floats(rng, size_t(cout) * cin * taps), random_floats(rng, cout)};
     ref::Tensor want(n, cout, h, w);
-    ref::conv2d(whole(cat), wt.weight.data(), wt.bias.data(), cout, 3, 1, 1, Activation::kNone, 0,
-                nullptr, whole(want));
+    ref::conv2d(whole(cat), wt.weight.data(), wt.bias.data(), cout, k.kernel, 1, k.kernel / 2,
+                Activation::kNone, 0, nullptr, whole(want));
     std::vector<int> map;
     const int feature_lanes = (k.features + 15) / 16 * 16;
     for (int i = 0; i < 16; ++i) map.push_back(i < 6 ? i : -1);
@@ -178,15 +182,16 @@ TEST(Conv2d, ConcatenatedInputWithPaddedSegments) {
       for (int y = 0; y < h && map[p] >= 0; ++y)
         for (int x = 0; x < w; ++x) host[din.index(0, int(p), y, x)] = cat.at(0, map[p], y, x);
     device().queue().enqueueWriteBuffer(din.buffer, CL_TRUE, 0, host.size() * 4, host.data());
-    const PackedConv p = pack_conv(device(), wt, cin, cout, 3, 1, false, map, -1, k.algorithm);
+    const PackedConv p =
+        pack_conv(device(), wt, cin, cout, k.kernel, 1, false, map, -1, k.algorithm);
     EXPECT_EQ(p.first_lanes, 6);
     EXPECT_EQ(p.last_lanes, 5);
     const DeviceTensor dout = alloc(n, cout, h, w, Layout::kBlocked16, 0);
     const ConvScratch scratch = make_conv_scratch(device(), conv_scratch_size(device(), p, dout));
     enqueue_conv(device(), p, din, dout, nullptr, Activation::kNone, 0, &scratch);
     expect_close(download(dout, cout).data, want.data, 1e-3f, 1e-4f,
-                 "concat 6+" + std::to_string(k.features) + " -> 24, " +
-                     (p.winograd ? "Winograd" : "direct"));
+                 "concat 6+" + std::to_string(k.features) + " -> 24, " + std::to_string(k.kernel) +
+                     "x" + std::to_string(k.kernel) + " " + (p.winograd ? "Winograd" : "direct"));
   }
 }
 

@@ -166,7 +166,10 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
                        : c.stride == 1 ? "conv2d_blocked_s1_co"
                        : c.stride == 2 ? "conv2d_blocked_s2_co"
                                        : "conv2d_blocked_co";
-  const bool edges = c.stride == 1 && c.part_used_edges();
+  // A 1x1 convolution computes its part-used blocks whole (their zeros make that correct): its
+  // lane checks cost more than the lanes they skip (the FastDepth U-Net's encoder, whose
+  // point-wise inputs of 56, 88, 120... channels end in half blocks, ran 5-7% slower with them).
+  const bool edges = c.stride == 1 && c.kernel > 1 && c.part_used_edges();
   const std::string name =
       c.few_outputs
           ? "conv2d_few_co" + std::to_string(c.few_outputs)
