@@ -91,7 +91,9 @@ LossTerms compute_loss(const Graph& g, const std::vector<torch::Tensor>& outputs
       if (g.tensors[t].name == "decoder.level" + std::to_string(level) + ".head") head = int(t);
     if (head < 0 || !outputs[head].defined())
       fail(ErrorKind::kInvalidArgument, "no head output for level " + std::to_string(level));
-    const torch::Tensor& raw = outputs[head];
+    // The network's activations are channels-last (train/torch_ops.cpp); the loss's many
+    // element-wise ops run on plain NCHW tensors at full speed, beside the NCHW targets.
+    const torch::Tensor raw = outputs[head].contiguous();
     const int stride = 1 << level;
     const torch::Tensor z = downsample(depth, stride);
     const torch::Tensor valid = (z > 0).to(torch::kFloat32);

@@ -21,7 +21,9 @@ torch::Tensor activate(const torch::Tensor& x, Activation a, float slope) {
     case Activation::kElu:
       return torch::elu(x);
     case Activation::kRelu6:
-      return torch::clamp(x, 0, 6);
+      // hardtanh is libtorch's own ReLU6; clamp's backward builds two masks and a where (a
+      // tenth of a FastDepth U-Net training step went to it).
+      return torch::hardtanh(x, 0, 6);
   }
   return x;
 }
@@ -92,6 +94,14 @@ torch::Tensor padded(const torch::Tensor& x, const Padding& p) {
   return F::pad(x, F::PadFuncOptions({p.left, p.right, p.top, p.bottom}));
 }
 
+// oneDNN convolves channels-last activations three times faster than NCHW ones here, backward
+// included (a 66->32 3x3 convolution at 128x96, batch 4: 4.8 + 23.7 ms against 26.6 + 70.0),
+// and its outputs stay channels-last, so the layout carries from one layer to the next; a
+// training step of the FastDepth U-Net took 0.72 of its NCHW time (docs/PERFORMANCE.md).
+torch::Tensor channels_last(const torch::Tensor& x) {
+  return x.contiguous(torch::MemoryFormat::ChannelsLast);
+}
+
 torch::Tensor input_convert(const TorchOpArgs& a) {
   const Architecture& arch = a.graph.arch;
   const torch::Tensor mean =
@@ -107,7 +117,7 @@ torch::Tensor input_convert(const TorchOpArgs& a) {
 torch::Tensor conv(const TorchOpArgs& a) {
   const Node& nd = a.node;
   const Padding& p = nd.padding;
-  const torch::Tensor in = p.symmetric() ? a.input : padded(a.input, p);
+  const torch::Tensor in = channels_last(p.symmetric() ? a.input : padded(a.input, p));
   const int64_t pad = p.symmetric() ? nd.pad : 0;
   torch::Tensor y;
   if (nd.bn_name.empty()) {
@@ -124,16 +134,21 @@ torch::Tensor conv(const TorchOpArgs& a) {
 }
 
 torch::Tensor deconv(const TorchOpArgs& a) {
-  return activate(torch::conv_transpose2d(a.input, param(a, ".weight"), param(a, ".bias"), 2, 1),
-                  a.node.activation, a.node.slope);
+  return activate(
+      torch::conv_transpose2d(channels_last(a.input), param(a, ".weight"), param(a, ".bias"), 2, 1),
+      a.node.activation, a.node.slope);
 }
 
 torch::Tensor depthwise(const TorchOpArgs& a) {
   const Node& nd = a.node;
-  const std::vector<int64_t> stride{nd.stride, nd.stride}, zero{0, 0}, one{1, 1};
-  return activate(torch::conv2d(padded(a.input, nd.padding), param(a, ".weight"), param(a, ".bias"),
-                                stride, zero, one, int64_t(nd.cin)),
-                  nd.activation, nd.slope);
+  const std::vector<int64_t> stride{nd.stride, nd.stride}, one{1, 1};
+  // Symmetric padding inside the convolution: a separate pad is one more copy each way.
+  const bool inside = nd.padding.symmetric();
+  const std::vector<int64_t> pad(2, inside ? nd.padding.top : 0);
+  const torch::Tensor in = channels_last(inside ? a.input : padded(a.input, nd.padding));
+  return activate(
+      torch::conv2d(in, param(a, ".weight"), param(a, ".bias"), stride, pad, one, int64_t(nd.cin)),
+      nd.activation, nd.slope);
 }
 
 torch::Tensor maxpool(const TorchOpArgs& a) { return torch::max_pool2d(a.input, 3, 2, 1); }
