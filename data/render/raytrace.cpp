@@ -46,16 +46,86 @@ struct Turn {
   Vec3 back(const Vec3& v) const { return {c * v.x - s * v.z, v.y, s * v.x + c * v.z}; }
 };
 
-// The turns of a scene's boxes and pieces, in the order of its shapes and meshes.
+// An axis-aligned box in the world around points that it grows to hold.
+struct Bounds {
+  Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
+  void grow(const Vec3& p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+};
+
+// Far more than a float mesh's or a double shape's own test can round by, so that a ray
+// outside a piece's bounds could not have hit the piece.
+constexpr double kBoundsMargin = 1e-3;
+
+// The world bounds of the box lo..hi of a frame at `centre`, turned and scaled, with the margin.
+Bounds turned_bounds(const Vec3& centre, const Vec3& lo, const Vec3& hi, const Turn& turn,
+                     double scale) {
+  Bounds b;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 local{corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y, corner & 4 ? hi.z : lo.z};
+    b.grow(centre + turn.forward(local * scale));
+  }
+  const Vec3 m{kBoundsMargin, kBoundsMargin, kBoundsMargin};
+  b.lo = b.lo - m;
+  b.hi = b.hi + m;
+  return b;
+}
+
+Bounds bounds_of(const Shape& sh, const Turn& turn) {
+  if (sh.kind == ShapeKind::kSphere)
+    return turned_bounds(sh.center, Vec3{-1, -1, -1} * sh.half.x, Vec3{1, 1, 1} * sh.half.x,
+                         Turn(0), 1);
+  if (sh.kind == ShapeKind::kCylinder) {
+    const Vec3 half{sh.half.x, sh.half.y, sh.half.x};
+    return turned_bounds(sh.center, half * -1.0, half, Turn(0), 1);
+  }
+  return turned_bounds(sh.center, sh.half * -1.0, sh.half, turn, 1);
+}
+
+// What a scene's boxes and pieces need per ray, worked out once per image: their turns and
+// their world bounds, in the order of its shapes and meshes. A ray tests a piece's bounds
+// before it changes into the piece's frame and enters its hierarchy: most rays miss most
+// pieces, and those frame changes and root tests were half of the shadow rays' time. The
+// bounds are conservative, so every hit is the one found without them.
 struct Turns {
   std::vector<Turn> shapes, meshes;
+  std::vector<Bounds> shape_bounds, mesh_bounds;
   explicit Turns(const Scene& s) {
     shapes.reserve(s.shapes.size());
     meshes.reserve(s.meshes.size());
-    for (const Shape& sh : s.shapes) shapes.emplace_back(sh.yaw);
-    for (const MeshInstance& m : s.meshes) meshes.emplace_back(m.yaw);
+    for (const Shape& sh : s.shapes) {
+      shapes.emplace_back(sh.yaw);
+      shape_bounds.push_back(bounds_of(sh, shapes.back()));
+    }
+    for (const MeshInstance& m : s.meshes) {
+      meshes.emplace_back(m.yaw);
+      mesh_bounds.push_back(
+          turned_bounds(m.position, m.mesh->lo(), m.mesh->hi(), meshes.back(), m.scale));
+    }
   }
 };
+
+// A ray with the inverse of its direction, for many box tests.
+struct Ray {
+  Vec3 o, d, inv;
+  Ray(const Vec3& origin, const Vec3& dir)
+      : o(origin), d(dir), inv{inverse(dir.x), inverse(dir.y), inverse(dir.z)} {}
+  static double inverse(double v) { return 1.0 / (std::abs(v) > 1e-15 ? v : 1e-15); }
+};
+
+// Whether the ray may meet the bounds at a t in (0, t_max].
+bool may_hit(const Bounds& b, const Ray& r, double t_max) {
+  double t0 = 0, t1 = t_max * (1 + 1e-9) + kBoundsMargin;
+  for (int a = 0; a < 3; ++a) {
+    double ta = (b.lo[a] - r.o[a]) * r.inv[a], tb = (b.hi[a] - r.o[a]) * r.inv[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
 
 // Nearest hit of one shape after t_min, in world terms.
 void hit_shape(const Shape& sh, const Turn& turn, const Vec3& o, const Vec3& d, Hit& best) {
@@ -171,8 +241,14 @@ void hit_mesh(const MeshInstance& m, const Turn& turn, const Vec3& o, const Vec3
 Hit nearest_hit(const Scene& s, const Turns& turns, const Vec3& o, const Vec3& d) {
   Hit best;
   hit_room(s, o, d, best);
-  for (size_t i = 0; i < s.shapes.size(); ++i) hit_shape(s.shapes[i], turns.shapes[i], o, d, best);
-  for (size_t i = 0; i < s.meshes.size(); ++i) hit_mesh(s.meshes[i], turns.meshes[i], o, d, best);
+  const Ray ray(o, d);
+  auto reach = [&] { return best.t > 0 ? best.t : 1e30; };
+  for (size_t i = 0; i < s.shapes.size(); ++i)
+    if (may_hit(turns.shape_bounds[i], ray, reach()))
+      hit_shape(s.shapes[i], turns.shapes[i], o, d, best);
+  for (size_t i = 0; i < s.meshes.size(); ++i)
+    if (may_hit(turns.mesh_bounds[i], ray, reach()))
+      hit_mesh(s.meshes[i], turns.meshes[i], o, d, best);
   if (best.t > 0) best.position = o + d * best.t;
   return best;
 }
@@ -180,12 +256,15 @@ Hit nearest_hit(const Scene& s, const Turns& turns, const Vec3& o, const Vec3& d
 // Whether a surface lies on the ray with t in (kEps, t_max): the same answer as asking whether
 // the nearest hit is nearer than t_max, without finding the nearest or describing it.
 bool occluded(const Scene& s, const Turns& turns, const Vec3& o, const Vec3& d, double t_max) {
+  const Ray ray(o, d);
   for (size_t i = 0; i < s.shapes.size(); ++i) {
+    if (!may_hit(turns.shape_bounds[i], ray, t_max)) continue;
     Hit h;
     hit_shape(s.shapes[i], turns.shapes[i], o, d, h);
     if (h.t > 0 && h.t < t_max) return true;
   }
   for (size_t i = 0; i < s.meshes.size(); ++i) {
+    if (!may_hit(turns.mesh_bounds[i], ray, t_max)) continue;
     Vec3 lo_, ld;
     to_mesh_frame(s.meshes[i], turns.meshes[i], o, d, lo_, ld);
     if (s.meshes[i].mesh->occluded(lo_, ld, kEps, t_max)) return true;
