@@ -14,12 +14,15 @@ namespace {
 constexpr double kEps = 1e-6;
 
 // Slab test of an axis-aligned box: entry/exit distances and the axes hit.
+// 1 / v, kept finite for a ray parallel to an axis.
+double inverse(double v) { return 1.0 / (std::abs(v) > 1e-15 ? v : 1e-15); }
+
 bool slabs(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1,
            int& a0, int& a1) {
   t0 = -1e30;
   t1 = 1e30;
   for (int a = 0; a < 3; ++a) {
-    const double inv = 1.0 / (std::abs(d[a]) > 1e-15 ? d[a] : 1e-15);
+    const double inv = inverse(d[a]);
     double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
     if (ta > tb) std::swap(ta, tb);
     if (ta > t0) t0 = ta, a0 = a;
@@ -46,26 +49,19 @@ struct Turn {
   Vec3 back(const Vec3& v) const { return {c * v.x - s * v.z, v.y, s * v.x + c * v.z}; }
 };
 
-// An axis-aligned box in the world around points that it grows to hold.
-struct Bounds {
-  Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
-  void grow(const Vec3& p) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
-};
-
 // Far more than a float mesh's or a double shape's own test can round by, so that a ray
 // outside a piece's bounds could not have hit the piece.
 constexpr double kBoundsMargin = 1e-3;
 
 // The world bounds of the box lo..hi of a frame at `centre`, turned and scaled, with the margin.
-Bounds turned_bounds(const Vec3& centre, const Vec3& lo, const Vec3& hi, const Turn& turn,
-                     double scale) {
-  Bounds b;
+Box turned_bounds(const Vec3& centre, const Vec3& lo, const Vec3& hi, const Turn& turn,
+                  double scale) {
+  Box b{{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 local{corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y, corner & 4 ? hi.z : lo.z};
-    b.grow(centre + turn.forward(local * scale));
+    const Vec3 p = centre + turn.forward(local * scale);
+    b.lo = {std::min(b.lo.x, p.x), std::min(b.lo.y, p.y), std::min(b.lo.z, p.z)};
+    b.hi = {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y), std::max(b.hi.z, p.z)};
   }
   const Vec3 m{kBoundsMargin, kBoundsMargin, kBoundsMargin};
   b.lo = b.lo - m;
@@ -73,7 +69,7 @@ Bounds turned_bounds(const Vec3& centre, const Vec3& lo, const Vec3& hi, const T
   return b;
 }
 
-Bounds bounds_of(const Shape& sh, const Turn& turn) {
+Box bounds_of(const Shape& sh, const Turn& turn) {
   if (sh.kind == ShapeKind::kSphere)
     return turned_bounds(sh.center, Vec3{-1, -1, -1} * sh.half.x, Vec3{1, 1, 1} * sh.half.x,
                          Turn(0), 1);
@@ -91,7 +87,7 @@ Bounds bounds_of(const Shape& sh, const Turn& turn) {
 // bounds are conservative, so every hit is the one found without them.
 struct Turns {
   std::vector<Turn> shapes, meshes;
-  std::vector<Bounds> shape_bounds, mesh_bounds;
+  std::vector<Box> shape_bounds, mesh_bounds;
   explicit Turns(const Scene& s) {
     shapes.reserve(s.shapes.size());
     meshes.reserve(s.meshes.size());
@@ -112,11 +108,10 @@ struct Ray {
   Vec3 o, d, inv;
   Ray(const Vec3& origin, const Vec3& dir)
       : o(origin), d(dir), inv{inverse(dir.x), inverse(dir.y), inverse(dir.z)} {}
-  static double inverse(double v) { return 1.0 / (std::abs(v) > 1e-15 ? v : 1e-15); }
 };
 
 // Whether the ray may meet the bounds at a t in (0, t_max].
-bool may_hit(const Bounds& b, const Ray& r, double t_max) {
+bool may_hit(const Box& b, const Ray& r, double t_max) {
   double t0 = 0, t1 = t_max * (1 + 1e-9) + kBoundsMargin;
   for (int a = 0; a < 3; ++a) {
     double ta = (b.lo[a] - r.o[a]) * r.inv[a], tb = (b.hi[a] - r.o[a]) * r.inv[a];
