@@ -112,6 +112,7 @@ add_library(camdepth_data STATIC
   data/generic.cpp
   data/io.cpp
   data/synth.cpp
+  data/render/bounds_tree.cpp
   data/render/catalog.cpp
   data/render/furnish.cpp
   data/render/mesh.cpp

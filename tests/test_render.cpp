@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "data/render/bounds_tree.h"
 #include "data/render/catalog.h"
 #include "data/render/furnish.h"
 #include "data/render/obj.h"
@@ -199,6 +200,44 @@ TEST(Mesh, OcclusionAgreesWithTheNearestHit) {
     ASSERT_FALSE(m.occluded(o, d, 1e-6, nearest * (1 - 1e-3))) << "ray " << r;
   }
   EXPECT_GT(blocked, 600);
+}
+
+// The renderer relies on the hierarchy giving exactly the boxes a loop over all of them gives,
+// in index order, so that its images stay the same bit for bit.
+TEST(BoundsTree, FindsExactlyTheBoxesALoopOverAllFinds) {
+  std::mt19937_64 rng(2029);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (const size_t count : {size_t(0), size_t(1), size_t(2), size_t(3), size_t(97)}) {
+    std::vector<Box> boxes;
+    for (size_t i = 0; i < count; ++i) {
+      const Vec3 lo{u(rng) * 5, u(rng) * 3, u(rng) * 4};
+      boxes.push_back({lo, lo + Vec3{u(rng), u(rng) * 0.5, u(rng)} * 1.5});
+    }
+    if (count == 97) boxes[40] = boxes[41];  // two pieces with the same bounds
+    const BoundsTree tree(boxes);
+    EXPECT_EQ(tree.node_count(), count ? 2 * count - 1 : 0);
+    size_t met = 0;
+    std::vector<uint32_t> found;
+    for (int r = 0; r < 2000; ++r) {
+      const Ray ray({u(rng) * 5, u(rng) * 3, u(rng) * 4},
+                    normalize(Vec3{u(rng) - 0.5, u(rng) - 0.5, r % 7 ? u(rng) - 0.5 : 0}));
+      const double reach = r % 3 ? u(rng) * 6 : 1e30;
+      std::vector<uint32_t> expected;
+      for (size_t i = 0; i < count; ++i)
+        if (may_hit(boxes[i], ray, reach)) expected.push_back(uint32_t(i));
+      tree.candidates(ray, reach, found);
+      ASSERT_EQ(found, expected) << count << " boxes, ray " << r;
+      met += expected.size();
+      if (count == 0) continue;
+      const uint32_t wanted = uint32_t(rng() % count);
+      const bool expected_any =
+          std::find(expected.begin(), expected.end(), wanted) != expected.end();
+      ASSERT_EQ(tree.any(ray, reach, [&](uint32_t i) { return i == wanted; }), expected_any);
+    }
+    if (count == 97) {
+      EXPECT_GT(met, 2000u) << "the rays must meet boxes to test something";
+    }
+  }
 }
 
 TEST(Properties, ReadsJavaPropertiesText) {

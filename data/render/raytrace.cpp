@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "data/render/bounds_tree.h"
 #include "data/render/mesh.h"
 #include "data/render/texture.h"
 
@@ -14,15 +15,12 @@ namespace {
 constexpr double kEps = 1e-6;
 
 // Slab test of an axis-aligned box: entry/exit distances and the axes hit.
-// 1 / v, kept finite for a ray parallel to an axis.
-double inverse(double v) { return 1.0 / (std::abs(v) > 1e-15 ? v : 1e-15); }
-
 bool slabs(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1,
            int& a0, int& a1) {
   t0 = -1e30;
   t1 = 1e30;
   for (int a = 0; a < 3; ++a) {
-    const double inv = inverse(d[a]);
+    const double inv = guarded_inverse(d[a]);
     double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
     if (ta > tb) std::swap(ta, tb);
     if (ta > t0) t0 = ta, a0 = a;
@@ -48,10 +46,6 @@ struct Turn {
   Vec3 forward(const Vec3& v) const { return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z}; }
   Vec3 back(const Vec3& v) const { return {c * v.x - s * v.z, v.y, s * v.x + c * v.z}; }
 };
-
-// Far more than a float mesh's or a double shape's own test can round by, so that a ray
-// outside a piece's bounds could not have hit the piece.
-constexpr double kBoundsMargin = 1e-3;
 
 // The world bounds of the box lo..hi of a frame at `centre`, turned and scaled, with the margin.
 Box turned_bounds(const Vec3& centre, const Vec3& lo, const Vec3& hi, const Turn& turn,
@@ -80,47 +74,31 @@ Box bounds_of(const Shape& sh, const Turn& turn) {
   return turned_bounds(sh.center, sh.half * -1.0, sh.half, turn, 1);
 }
 
-// What a scene's boxes and pieces need per ray, worked out once per image: their turns and
-// their world bounds, in the order of its shapes and meshes. A ray tests a piece's bounds
-// before it changes into the piece's frame and enters its hierarchy: most rays miss most
-// pieces, and those frame changes and root tests were half of the shadow rays' time. The
-// bounds are conservative, so every hit is the one found without them.
-struct Turns {
+// What a scene's boxes and pieces need per ray, worked out once per image: their turns, and a
+// hierarchy of their world bounds (the shapes' indices first, then the meshes'). A ray finds
+// the pieces whose bounds it meets before it changes into a piece's frame and enters its
+// hierarchy: most rays miss most pieces, and those frame changes and root tests were half of
+// the shadow rays' time. The bounds are conservative, so every hit is the one found without
+// them.
+struct PieceIndex {
   std::vector<Turn> shapes, meshes;
-  std::vector<Box> shape_bounds, mesh_bounds;
-  explicit Turns(const Scene& s) {
+  std::vector<Box> bounds;
+  BoundsTree tree;
+  explicit PieceIndex(const Scene& s) {
     shapes.reserve(s.shapes.size());
     meshes.reserve(s.meshes.size());
     for (const Shape& sh : s.shapes) {
       shapes.emplace_back(sh.yaw);
-      shape_bounds.push_back(bounds_of(sh, shapes.back()));
+      bounds.push_back(bounds_of(sh, shapes.back()));
     }
     for (const MeshInstance& m : s.meshes) {
       meshes.emplace_back(m.yaw);
-      mesh_bounds.push_back(
+      bounds.push_back(
           turned_bounds(m.position, m.mesh->lo(), m.mesh->hi(), meshes.back(), m.scale));
     }
+    tree = BoundsTree(bounds);
   }
 };
-
-// A ray with the inverse of its direction, for many box tests.
-struct Ray {
-  Vec3 o, d, inv;
-  Ray(const Vec3& origin, const Vec3& dir)
-      : o(origin), d(dir), inv{inverse(dir.x), inverse(dir.y), inverse(dir.z)} {}
-};
-
-// Whether the ray may meet the bounds at a t in (0, t_max].
-bool may_hit(const Box& b, const Ray& r, double t_max) {
-  double t0 = 0, t1 = t_max * (1 + 1e-9) + kBoundsMargin;
-  for (int a = 0; a < 3; ++a) {
-    double ta = (b.lo[a] - r.o[a]) * r.inv[a], tb = (b.hi[a] - r.o[a]) * r.inv[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t0 <= t1;
-}
 
 // Nearest hit of one shape after t_min, in world terms.
 void hit_shape(const Shape& sh, const Turn& turn, const Vec3& o, const Vec3& d, Hit& best) {
@@ -233,43 +211,51 @@ void hit_mesh(const MeshInstance& m, const Turn& turn, const Vec3& o, const Vec3
   best.v = h.v;
 }
 
-Hit nearest_hit(const Scene& s, const Turns& turns, const Vec3& o, const Vec3& d) {
+Hit nearest_hit(const Scene& s, const PieceIndex& pieces, const Vec3& o, const Vec3& d) {
   Hit best;
   hit_room(s, o, d, best);
   const Ray ray(o, d);
   auto reach = [&] { return best.t > 0 ? best.t : 1e30; };
-  for (size_t i = 0; i < s.shapes.size(); ++i)
-    if (may_hit(turns.shape_bounds[i], ray, reach()))
-      hit_shape(s.shapes[i], turns.shapes[i], o, d, best);
-  for (size_t i = 0; i < s.meshes.size(); ++i)
-    if (may_hit(turns.mesh_bounds[i], ray, reach()))
-      hit_mesh(s.meshes[i], turns.meshes[i], o, d, best);
+  // In index order, as a loop over every piece would meet them: of two hits at the same
+  // distance the first piece's is kept, whatever the hierarchy's order.
+  thread_local std::vector<uint32_t> candidates;
+  pieces.tree.candidates(ray, reach(), candidates);
+  const size_t shapes = s.shapes.size();
+  for (const uint32_t i : candidates) {
+    if (!may_hit(pieces.bounds[i], ray, reach())) continue;
+    if (i < shapes)
+      hit_shape(s.shapes[i], pieces.shapes[i], o, d, best);
+    else
+      hit_mesh(s.meshes[i - shapes], pieces.meshes[i - shapes], o, d, best);
+  }
   if (best.t > 0) best.position = o + d * best.t;
   return best;
 }
 
 // Whether a surface lies on the ray with t in (kEps, t_max): the same answer as asking whether
 // the nearest hit is nearer than t_max, without finding the nearest or describing it.
-bool occluded(const Scene& s, const Turns& turns, const Vec3& o, const Vec3& d, double t_max) {
+bool occluded(const Scene& s, const PieceIndex& pieces, const Vec3& o, const Vec3& d,
+              double t_max) {
   const Ray ray(o, d);
-  for (size_t i = 0; i < s.shapes.size(); ++i) {
-    if (!may_hit(turns.shape_bounds[i], ray, t_max)) continue;
-    Hit h;
-    hit_shape(s.shapes[i], turns.shapes[i], o, d, h);
-    if (h.t > 0 && h.t < t_max) return true;
-  }
-  for (size_t i = 0; i < s.meshes.size(); ++i) {
-    if (!may_hit(turns.mesh_bounds[i], ray, t_max)) continue;
+  const size_t shapes = s.shapes.size();
+  const bool blocked = pieces.tree.any(ray, t_max, [&](uint32_t i) {
+    if (i < shapes) {
+      Hit h;
+      hit_shape(s.shapes[i], pieces.shapes[i], o, d, h);
+      return h.t > 0 && h.t < t_max;
+    }
+    const MeshInstance& m = s.meshes[i - shapes];
     Vec3 lo_, ld;
-    to_mesh_frame(s.meshes[i], turns.meshes[i], o, d, lo_, ld);
-    if (s.meshes[i].mesh->occluded(lo_, ld, kEps, t_max)) return true;
-  }
+    to_mesh_frame(m, pieces.meshes[i - shapes], o, d, lo_, ld);
+    return m.mesh->occluded(lo_, ld, kEps, t_max);
+  });
+  if (blocked) return true;
   Hit wall;  // a corner of an L-shaped room between the point and the light
   hit_room(s, o, d, wall);
   return wall.t > 0 && wall.t < t_max;
 }
 
-Vec3 shade_hit(const Scene& s, const Turns& turns, const Hit& hit, const Vec3& dir) {
+Vec3 shade_hit(const Scene& s, const PieceIndex& pieces, const Hit& hit, const Vec3& dir) {
   const Material& m = hit.surface ? *hit.surface : s.materials[size_t(hit.material)];
   const double uv[2] = {hit.u, hit.v};
   const bool plain = hit.surface && !s.mesh_images && m.pattern == Pattern::kImage;
@@ -283,7 +269,7 @@ Vec3 shade_hit(const Scene& s, const Turns& turns, const Hit& hit, const Vec3& d
     const Vec3 ld = to * (1.0 / dist);
     const double ndl = dot(hit.normal, ld);
     if (ndl <= 0) continue;
-    if (occluded(s, turns, p, ld, dist - 1e-3)) continue;  // in shadow
+    if (occluded(s, pieces, p, ld, dist - 1e-3)) continue;  // in shadow
     const double falloff = 1.0 / (dist * dist + 0.3);
     const Vec3 h = normalize(ld - dir);
     const double spec = m.specular * std::pow(std::max(0.0, dot(hit.normal, h)), m.shininess);
@@ -294,7 +280,9 @@ Vec3 shade_hit(const Scene& s, const Turns& turns, const Hit& hit, const Vec3& d
 
 }  // namespace
 
-Hit trace(const Scene& s, const Vec3& o, const Vec3& d) { return nearest_hit(s, Turns(s), o, d); }
+Hit trace(const Scene& s, const Vec3& o, const Vec3& d) {
+  return nearest_hit(s, PieceIndex(s), o, d);
+}
 
 bool inside_room(const Scene& s, const Vec3& p, double m) {
   for (const Box& b : s.room)
@@ -335,7 +323,7 @@ Vec3 sky_radiance(const Scene& s, const Vec3& d) {
 }
 
 Vec3 shade(const Scene& s, const Hit& hit, const Vec3& dir) {
-  return shade_hit(s, Turns(s), hit, dir);
+  return shade_hit(s, PieceIndex(s), hit, dir);
 }
 
 Vec3 camera_to_world(const Pose& p, const Vec3& c) {
@@ -385,12 +373,12 @@ Rendered render_view(const Scene& s, const CameraView& cam, const RenderOptions&
   r.depth.create(cam.height, cam.width, CV_32F);
   r.normals.create(cam.height, cam.width, CV_32FC3);
   const int n = std::max(1, o.samples_per_axis);
-  const Turns turns(s);
+  const PieceIndex pieces(s);
   parallel_rows(cam.height, o.threads, [&](int v) {
     for (int u = 0; u < cam.width; ++u) {
       double zpt;
       const Vec3 centre = camera_ray(cam, u + 0.5, v + 0.5, &zpt);
-      const Hit h = nearest_hit(s, turns, cam.pose.position, centre);
+      const Hit h = nearest_hit(s, pieces, cam.pose.position, centre);
       const double z = h.t > 0 ? h.t * zpt : 0;
       r.depth.at<float>(v, u) = (z > 0 && z < o.max_depth) ? float(z) : 0.f;
       const Vec3 nc = h.t > 0 ? world_to_camera(cam.pose, h.normal) : Vec3{};
@@ -399,8 +387,8 @@ Rendered render_view(const Scene& s, const CameraView& cam, const RenderOptions&
       for (int sy = 0; sy < n; ++sy)
         for (int sx = 0; sx < n; ++sx) {
           const Vec3 d = camera_ray(cam, u + (sx + 0.5) / n, v + (sy + 0.5) / n, nullptr);
-          const Hit hs = (n == 1) ? h : nearest_hit(s, turns, cam.pose.position, d);
-          sum = sum + (hs.t > 0 ? shade_hit(s, turns, hs, d) : sky_radiance(s, d));
+          const Hit hs = (n == 1) ? h : nearest_hit(s, pieces, cam.pose.position, d);
+          sum = sum + (hs.t > 0 ? shade_hit(s, pieces, hs, d) : sky_radiance(s, d));
         }
       sum = sum * (1.0 / (n * n));
       r.radiance.at<cv::Vec3f>(v, u) = {float(sum.x), float(sum.y), float(sum.z)};
@@ -414,15 +402,15 @@ Panorama render_panorama(const Scene& s, const Vec3& position, int width, const 
   Panorama p;
   p.radiance.create(height, width, CV_32FC3);
   p.distance.create(height, width, CV_32F);
-  const Turns turns(s);
+  const PieceIndex pieces(s);
   parallel_rows(height, o.threads, [&](int v) {
     const double lat = M_PI / 2 - (v + 0.5) / height * M_PI;
     for (int u = 0; u < width; ++u) {
       const double lon = (u + 0.5) / width * 2 * M_PI - M_PI;
       const Vec3 d{std::cos(lat) * std::sin(lon), std::sin(lat), std::cos(lat) * std::cos(lon)};
-      const Hit h = nearest_hit(s, turns, position, d);
+      const Hit h = nearest_hit(s, pieces, position, d);
       p.distance.at<float>(v, u) = h.t > 0 && h.t < o.max_depth ? float(h.t) : 0.f;
-      const Vec3 c = h.t > 0 ? shade_hit(s, turns, h, d) : sky_radiance(s, d);
+      const Vec3 c = h.t > 0 ? shade_hit(s, pieces, h, d) : sky_radiance(s, d);
       p.radiance.at<cv::Vec3f>(v, u) = {float(c.x), float(c.y), float(c.z)};
     }
   });
