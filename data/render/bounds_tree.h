@@ -82,8 +82,7 @@ class BoundsTree {
     uint32_t item = 0;  // leaf: the box's index; inner: the second child (the first follows)
     bool leaf = false;
   };
-  void build(const std::vector<Box>& boxes, std::vector<uint32_t>& order, size_t begin,
-             size_t end);
+  void build(const std::vector<Box>& boxes, std::vector<uint32_t>& order, size_t begin, size_t end);
   std::vector<Node> nodes_;
 };
 
