@@ -1,17 +1,8 @@
 #include "data/render/bounds_tree.h"
 
 #include <algorithm>
-#include <cmath>
 
 namespace camdepth::render {
-namespace {
-
-Box merged(const Box& a, const Box& b) {
-  return {{std::min(a.lo.x, b.lo.x), std::min(a.lo.y, b.lo.y), std::min(a.lo.z, b.lo.z)},
-          {std::max(a.hi.x, b.hi.x), std::max(a.hi.y, b.hi.y), std::max(a.hi.z, b.hi.z)}};
-}
-
-}  // namespace
 
 BoundsTree::BoundsTree(const std::vector<Box>& boxes) {
   if (boxes.empty()) return;
@@ -28,13 +19,12 @@ void BoundsTree::build(const std::vector<Box>& boxes, std::vector<uint32_t>& ord
   const size_t index = nodes_.size();
   nodes_.emplace_back();
   Box bounds = boxes[order[begin]];
-  Vec3 lo = bounds.lo + bounds.hi, hi = lo;  // centres, doubled
+  const Vec3 first_centre = bounds.lo + bounds.hi;
+  Box centres{first_centre, first_centre};  // doubled
   for (size_t i = begin + 1; i < end; ++i) {
     const Box& b = boxes[order[i]];
-    bounds = merged(bounds, b);
-    const Vec3 c = b.lo + b.hi;
-    lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
-    hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+    bounds = enclosing(enclosing(bounds, b.lo), b.hi);
+    centres = enclosing(centres, b.lo + b.hi);
   }
   nodes_[index].bounds = bounds;
   if (end - begin == 1) {
@@ -42,7 +32,7 @@ void BoundsTree::build(const std::vector<Box>& boxes, std::vector<uint32_t>& ord
     nodes_[index].item = order[begin];
     return;
   }
-  const Vec3 spread = hi - lo;
+  const Vec3 spread = centres.hi - centres.lo;
   const int axis = spread.x >= spread.y && spread.x >= spread.z ? 0 : spread.y >= spread.z ? 1 : 2;
   const size_t middle = begin + (end - begin) / 2;
   std::nth_element(order.begin() + long(begin), order.begin() + long(middle),

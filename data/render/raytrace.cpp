@@ -53,9 +53,7 @@ Box turned_bounds(const Vec3& centre, const Vec3& lo, const Vec3& hi, const Turn
   Box b{{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 local{corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y, corner & 4 ? hi.z : lo.z};
-    const Vec3 p = centre + turn.forward(local * scale);
-    b.lo = {std::min(b.lo.x, p.x), std::min(b.lo.y, p.y), std::min(b.lo.z, p.z)};
-    b.hi = {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y), std::max(b.hi.z, p.z)};
+    b = enclosing(b, centre + turn.forward(local * scale));
   }
   const Vec3 m{kBoundsMargin, kBoundsMargin, kBoundsMargin};
   b.lo = b.lo - m;

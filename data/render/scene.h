@@ -3,6 +3,7 @@
 // corridor, as unions of boxes seen from inside), furniture built from boxes, cylinders and
 // spheres with real-world sizes, procedural materials and point lights. World frame: x right,
 // y up, z forward, metres.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -54,6 +55,11 @@ struct Light {
 struct Box {
   Vec3 lo, hi;
 };
+// The smallest box holding b and p.
+inline Box enclosing(const Box& b, const Vec3& p) {
+  return {{std::min(b.lo.x, p.x), std::min(b.lo.y, p.y), std::min(b.lo.z, p.z)},
+          {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y), std::max(b.hi.z, p.z)}};
+}
 
 // The open inside of a shelf's compartment (axis-aligned, as the walls it stands against),
 // and the direction its open side faces.
