@@ -306,6 +306,9 @@ SynthOptions synth_options(const std::map<std::string, std::string>& q, const st
   o.shelf_views = number(q, "shelf", 0, spec);
   if (!(o.shelf_views >= 0 && o.shelf_views <= 1))
     fail(ErrorKind::kInvalidArgument, spec + ": shelf is a fraction 0..1");
+  o.bins = number(q, "bins", 0, spec);
+  if (!(o.bins >= 0 && o.bins <= 1))
+    fail(ErrorKind::kInvalidArgument, spec + ": bins is a fraction 0..1");
   if (const auto room = q.find("room"); room != q.end()) {
     o.room = render::parse_room_kind(room->second);
     if (!o.room)

@@ -59,6 +59,11 @@ void check_synth_options(const SynthOptions& o, const std::string& where) {
          where +
              ": shelf views look into the shelves of furnished rooms; they need furnished "
              "rooms (furnished above 0)");
+  if (o.bins > 0 && !(o.shelf_views > 0))
+    fail(ErrorKind::kInvalidArgument,
+         where +
+             ": bins are a kind of shelving unit, which furnished rooms get with shelf views "
+             "(shelf above 0)");
   if (o.furnished > 0 && !render::FurnitureCatalog::installed())
     fail(ErrorKind::kInvalidArgument,
          where +
@@ -83,6 +88,7 @@ render::Scene synth_scene(uint64_t scene_seed, const SynthOptions& o) {
   render::FurnishOptions furnish;
   furnish.cluttered = o.tabletop_views > 0;
   furnish.shelving = o.shelf_views > 0;
+  furnish.bins = o.bins;
   render::Scene scene = render::generate_furnished_scene(
       scene_seed, kind, *catalog, o.photos ? render::installed_textures() : none, furnish);
   scene.mesh_images = o.photos;

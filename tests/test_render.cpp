@@ -240,6 +240,38 @@ TEST(BoundsTree, FindsExactlyTheBoxesALoopOverAllFinds) {
   }
 }
 
+// A leaning box (a book against a wall): every face is met where the tilted box has it, with
+// its tilted normal, and the viewpoint checks know the space it fills.
+TEST(Shapes, ALeaningBoxIsMetOnItsTiltedFaces) {
+  Scene s;
+  s.room.push_back({{-4, 0, -4}, {4, 3, 4}});
+  s.materials.assign(3, Material{});
+  const Shape book{ShapeKind::kBox, {0.3, 1.0, 0.2}, {0.1, 0.15, 0.02}, 0.7, 0, 0.4};
+  s.shapes.push_back(book);
+  const Vec3 h = book.half;
+  for (int a = 0; a < 3; ++a)
+    for (const double side : {-1.0, 1.0}) {
+      Vec3 out;  // the face's outward normal in the box's frame
+      (a == 0 ? out.x : a == 1 ? out.y : out.z) = side;
+      const Vec3 normal = box_to_world(book, out) - box_to_world(book, {});
+      for (const Vec3 along : {Vec3{0, 0, 0}, Vec3{0.3, -0.4, 0.2}, Vec3{-0.45, 0.3, -0.35}}) {
+        // A point of the face: on it along axis a, within it along the others.
+        Vec3 local{along.x * h.x, along.y * h.y, along.z * h.z};
+        (a == 0 ? local.x : a == 1 ? local.y : local.z) = side * h[a];
+        const Vec3 point = box_to_world(book, local);
+        const Hit hit = trace(s, point + normal * 0.5, normal * -1.0);
+        EXPECT_NEAR(hit.t, 0.5, 1e-9) << "face " << a << side;
+        EXPECT_NEAR(dot(hit.normal, normal), 1, 1e-9) << "face " << a << side;
+      }
+    }
+  EXPECT_NEAR(length(box_to_world(book, {0, 1, 0}) - book.center), 1, 1e-12);
+  EXPECT_GT(box_to_world(book, {0, 1, 0}).y - book.center.y, 0.9) << "the lean is a tilt";
+  EXPECT_TRUE(inside_any_shape(s, box_to_world(book, {0.09, 0.14, 0.018}), 0));
+  EXPECT_FALSE(inside_any_shape(s, box_to_world(book, {0.09, 0.14, 0.025}), 0));
+  EXPECT_TRUE(inside_any_shape(s, box_to_world(book, {0.09, 0.14, 0.025}), 0.01));
+  EXPECT_FALSE(inside_any_shape(s, box_to_world(book, {0, 0.16, 0}), 0));
+}
+
 TEST(Properties, ReadsJavaPropertiesText) {
   const std::string text =
       "# comment\n! another\nid=one\nname#1 = Caf\\u00e9 table\nlong=first \\\n    second\n"
@@ -482,6 +514,16 @@ TEST(FurnishedRooms, SpecOptionsAreChecked) {
     for (const char* key : {"tabletop", "shelf"})
       EXPECT_THROW(data::synth_options({{"furnished", "1"}, {key, bad}}, "render:"), Error)
           << key << "=" << bad;
+  EXPECT_THROW(data::synth_options({{"furnished", "1"}, {"bins", "1"}}, "render:"), Error)
+      << "bins are shelving units, which come with shelf views";
+  EXPECT_DOUBLE_EQ(
+      data::synth_options({{"furnished", "1"}, {"shelf", "0.2"}, {"bins", "0.5"}}, "render:").bins,
+      0.5);
+  for (const char* bad : {"1.5", "-0.1", "some"})
+    EXPECT_THROW(
+        data::synth_options({{"furnished", "1"}, {"shelf", "0.2"}, {"bins", bad}}, "render:"),
+        Error)
+        << "bins=" << bad;
 }
 
 // The depths of the pixels with a depth, and their median.
@@ -611,6 +653,77 @@ TEST(FurnishedRooms, ShelfViewsLookIntoCompartmentsFromJustOutside) {
   std::sort(medians.begin(), medians.end());
   EXPECT_GT(medians.front(), 0.1f);
   EXPECT_LT(medians[medians.size() / 2], 0.9f) << "a shelf bin's distance, not the room's";
+}
+
+// The world box round a shape, from its corners.
+Box bounds_of(const Shape& sh) {
+  if (sh.kind != ShapeKind::kBox) {
+    const Vec3 half{sh.half.x, sh.kind == ShapeKind::kSphere ? sh.half.x : sh.half.y, sh.half.x};
+    return {sh.center - half, sh.center + half};
+  }
+  Box b{{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
+  for (int corner = 0; corner < 8; ++corner)
+    b = enclosing(b, box_to_world(sh, {corner & 1 ? sh.half.x : -sh.half.x,
+                                       corner & 2 ? sh.half.y : -sh.half.y,
+                                       corner & 4 ? sh.half.z : -sh.half.z}));
+  return b;
+}
+
+bool boxes_overlap(const Box& a, const Box& b, double margin) {
+  for (int i = 0; i < 3; ++i)
+    if (a.hi[i] - margin <= b.lo[i] || b.hi[i] - margin <= a.lo[i]) return false;
+  return true;
+}
+
+// Picking bins (the F200's scene): each bin's ceiling and floor are sheet metal, where a plain
+// unit's are wood or paint, and it is packed with things that stand inside it and clear of one
+// another, where a plain unit's compartments hold one to five.
+TEST(FurnishedRooms, PickingBinsArePackedBetweenSheetMetalFloors) {
+  const auto catalog = FurnitureCatalog::installed();
+  if (!catalog) GTEST_SKIP() << "sweethome3d-furniture is not installed (tools/install-deps.sh)";
+  long compartments[2] = {0, 0}, things[2] = {0, 0};
+  for (const bool bins : {false, true}) {
+    FurnishOptions options;
+    options.shelving = true;
+    options.bins = bins ? 1 : 0;
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+      const Scene s = generate_furnished_scene(seed, RoomKind::kOffice, *catalog, {}, options);
+      for (const Compartment& c : s.compartments) {
+        ++compartments[bins];
+        const Vec3 mid = (c.inside.lo + c.inside.hi) * 0.5;
+        const Hit ceiling = trace(s, {mid.x, c.inside.hi.y - 1e-4, mid.z}, {0, 1, 0});
+        ASSERT_GT(ceiling.t, 0);
+        const double shine = s.materials[size_t(ceiling.material)].specular;
+        if (bins)
+          EXPECT_GE(shine, 0.3) << "seed " << seed << ": a bin's ceiling is the metal floor above";
+        else
+          EXPECT_LT(shine, 0.1) << "seed " << seed << ": a plain unit's boards";
+        std::vector<Box> inside;
+        for (const Shape& sh : s.shapes) {
+          const Box b = bounds_of(sh);
+          if (!boxes_overlap(b, c.inside, 0.003)) continue;
+          for (int a = 0; a < 3; ++a)
+            ASSERT_TRUE(b.lo[a] >= c.inside.lo[a] - 1e-3 && b.hi[a] <= c.inside.hi[a] + 1e-3)
+                << "seed " << seed << (bins ? " bins" : " plain")
+                << ": a shape reaches into a bin, axis " << a << " " << b.lo[a] << ".." << b.hi[a]
+                << " in " << c.inside.lo[a] << ".." << c.inside.hi[a];
+          for (const Box& other : inside)
+            EXPECT_FALSE(boxes_overlap(b, other, 0)) << "seed " << seed << ": things intersect";
+          inside.push_back(b);
+        }
+        things[bins] += long(inside.size()) - (bins ? 1 : 0);  // a bin's lip is a shape too
+        for (const MeshInstance& m : s.meshes)
+          things[bins] += std::abs(m.position.y - c.inside.lo.y) < 1e-9 &&
+                          m.position.x > c.inside.lo.x && m.position.x < c.inside.hi.x &&
+                          m.position.z > c.inside.lo.z && m.position.z < c.inside.hi.z;
+      }
+    }
+  }
+  ASSERT_GT(compartments[0] * compartments[1], 0);
+  const double plain = double(things[0]) / compartments[0];
+  const double packed = double(things[1]) / compartments[1];
+  EXPECT_LT(plain, 3.0) << "one to five things in a plain compartment";
+  EXPECT_GT(packed, 4.0) << "a bin is packed (plain: " << plain << ")";
 }
 
 }  // namespace

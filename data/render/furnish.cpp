@@ -110,17 +110,22 @@ struct Wall {
   double yaw() const { return std::atan2(inward.x, inward.z); }  // a piece's front faces inward
 };
 
+// The scene's materials of shelving units (FurnishOptions::shelving) and of picking bins
+// (FurnishOptions::bins); -1 where the room has none.
+struct UnitMaterials {
+  int shelf = -1, cardboard = -1, metal = -1;
+};
+
 class Planner {
  public:
-  // `shelf_material`: the material of shelving units (FurnishOptions::shelving).
   Planner(Scene& scene, const FurnitureCatalog& catalog, Rng& rng, RoomKind kind,
-          const FurnishOptions& options, int shelf_material)
+          const FurnishOptions& options, const UnitMaterials& unit_materials)
       : scene_(scene),
         catalog_(catalog),
         rng_(rng),
         kind_(kind),
         options_(options),
-        shelf_material_(shelf_material) {
+        unit_materials_(unit_materials) {
     const Categories c = categories_of(kind);
     const auto& pieces = catalog.pieces();
     for (size_t i = 0; i < pieces.size(); ++i) {
@@ -291,12 +296,18 @@ class Planner {
   }
 
   // A shelving unit of open compartments (1-4 across, 2-5 high) with its back against `wall`,
-  // built of boards, a few things in each compartment.
+  // built of boards, a few things in each compartment; or a unit of picking bins
+  // (FurnishOptions::bins).
   bool shelving_unit(const Wall& wall) {
+    // Drawn only when asked for, so that units without bins stay as they were.
+    const bool bins = options_.bins > 0 && chance(rng_, options_.bins);
     const int columns = 1 + pick(rng_, 4), rows = 2 + pick(rng_, 4);
     const double cell_w = uniform(rng_, 0.25, 0.5), cell_h = uniform(rng_, 0.22, 0.45);
-    const double depth = uniform(rng_, 0.28, 0.45), board = uniform(rng_, 0.012, 0.03);
+    const double depth = uniform(rng_, 0.28, 0.45);
+    double board = uniform(rng_, 0.012, 0.03);
     const double plinth = uniform(rng_, 0.0, 0.35);
+    if (bins) board = uniform(rng_, 0.004, 0.015);             // sheet metal and cardboard
+    const double lip = bins ? uniform(rng_, 0.008, 0.03) : 0;  // a bin floor's front edge
     const double width = columns * (cell_w + board) + board;
     const double height = plinth + rows * (cell_h + board) + board;
     if (width + 0.1 > wall.length || height > scene_.room[0].hi.y - 0.05) return false;
@@ -315,30 +326,40 @@ class Planner {
       if (extent.overlaps(other, 0.005)) return false;
     units_.push_back(extent);
     const int unit = int(units_.size()) - 1;
-    auto panel = [&](double x0, double x1, double y0, double y1, double z0, double z1) {
+    const int walls = bins ? unit_materials_.cardboard : unit_materials_.shelf;
+    const int floors = bins ? unit_materials_.metal : unit_materials_.shelf;
+    auto panel = [&](double x0, double x1, double y0, double y1, double z0, double z1,
+                     int material) {
       scene_.shapes.push_back({ShapeKind::kBox,
                                world((x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2),
                                {(x1 - x0) / 2, (y1 - y0) / 2, (z1 - z0) / 2},
                                wall.yaw(),
-                               shelf_material_});
+                               material});
     };
-    panel(-width / 2, width / 2, 0, height, 0, board);  // the back
+    panel(-width / 2, width / 2, 0, height, 0, board, walls);  // the back
     for (int c = 0; c <= columns; ++c) {
       const double x = -width / 2 + c * (cell_w + board);
-      panel(x, x + board, 0, height, board, depth);
+      panel(x, x + board, 0, height, board, depth, walls);
     }
     for (int r = 0; r <= rows; ++r) {
       const double y = plinth + r * (cell_h + board);
-      panel(-width / 2, width / 2, y, y + board, board, depth);
+      panel(-width / 2, width / 2, y, y + board, board, depth, floors);
     }
-    if (plinth > 0.02) panel(-width / 2, width / 2, 0, plinth, depth - board, depth);
+    if (plinth > 0.02) panel(-width / 2, width / 2, 0, plinth, depth - board, depth, floors);
     for (int r = 0; r < rows; ++r)
       for (int c = 0; c < columns; ++c) {
         const double x = -width / 2 + board + c * (cell_w + board);
         const double y = plinth + board + r * (cell_h + board);
         const Aabb inside = spanning(world(x, y, board), world(x + cell_w, y + cell_h, depth));
         scene_.compartments.push_back({{inside.lo, inside.hi}, wall.inward});
-        fill_compartment(inside, y, wall.yaw(), unit);
+        if (!bins) {
+          fill_compartment(inside, y, wall.yaw(), unit);
+          continue;
+        }
+        // A bin's floor is bent up at the front, so that nothing slides out.
+        panel(x, x + cell_w, y, y + lip, depth - board, depth, floors);
+        fill_bin(spanning(world(x, y, board), world(x + cell_w, y + cell_h, depth - board)), wall,
+                 unit);
       }
     // Stores and stockrooms light their shelves: sometimes a lamp before the unit.
     if (chance(rng_, 0.5)) {
@@ -365,6 +386,128 @@ class Planner {
       if (!box_of(size_t(i), position, yaw).within(inside, 0.002)) continue;
       if (place(size_t(i), position, yaw, 0.0, -1, unit) >= 0) ++placed;
     }
+  }
+
+  // Four to eleven things packed into one picking bin (`inside`: its room to the lip), each
+  // inside it and clear of the others: books standing spine out, leaning on a wall of the bin
+  // or lying, printed packs and cans, hand-sized catalogue things. Many draws do not fit, so
+  // there are more draws than things.
+  void fill_bin(const Aabb& inside, const Wall& wall, int unit) {
+    std::vector<Aabb> taken;
+    const int items = 4 + pick(rng_, 8);
+    for (int k = 0, placed = 0; k < 10 * items && placed < items; ++k) {
+      const int what = pick(rng_, 10);
+      const bool fits = what < 4   ? put_book(inside, wall, taken)
+                        : what < 7 ? put_pack(inside, wall, ShapeKind::kBox, taken)
+                        : what < 8 ? put_pack(inside, wall, ShapeKind::kCylinder, taken)
+                                   : put_thing(inside, wall, unit, taken);
+      placed += fits;
+    }
+  }
+
+  // A random point of the floor of `inside`.
+  Vec3 on_floor(const Aabb& inside) {
+    const double x = uniform(rng_, inside.lo.x, inside.hi.x);
+    const double z = uniform(rng_, inside.lo.z, inside.hi.z);
+    return {x, inside.lo.y, z};
+  }
+
+  // Adds `shape` (its own material drawn) if its bounds are inside the bin and clear of what
+  // is there.
+  bool add_if_clear(Shape shape, int material_kind, const Aabb& inside, std::vector<Aabb>& taken) {
+    const Aabb box = bounds(shape);
+    if (!box.within(inside, 0.0005)) return false;
+    for (const Aabb& other : taken)
+      if (box.overlaps(other, -0.002)) return false;
+    shape.material = int(scene_.materials.size());
+    scene_.materials.push_back(random_material(rng_, material_kind));
+    scene_.shapes.push_back(shape);
+    taken.push_back(box);
+    return true;
+  }
+
+  static Aabb bounds(const Shape& s) {
+    if (s.kind == ShapeKind::kCylinder) {
+      const Vec3 half{s.half.x, s.half.y, s.half.x};
+      return {s.center - half, s.center + half};
+    }
+    Box b{{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 local{corner & 1 ? s.half.x : -s.half.x, corner & 2 ? s.half.y : -s.half.y,
+                       corner & 4 ? s.half.z : -s.half.z};
+      b = enclosing(b, box_to_world(s, local));
+    }
+    return {b.lo, b.hi};
+  }
+
+  // A book (its cover in its x-y plane): standing with its spine to the bin's opening, leaning
+  // back on the bin's back or sideways on a divider, or lying on its cover.
+  bool put_book(const Aabb& inside, const Wall& wall, std::vector<Aabb>& taken) {
+    const double room = inside.hi.y - inside.lo.y;
+    const double width = uniform(rng_, 0.1, 0.22), tall = uniform(rng_, 0.12, std::min(0.3, room));
+    const double thick = uniform(rng_, 0.008, 0.05);
+    Shape book{ShapeKind::kBox, {}, {width / 2, tall / 2, thick / 2}, wall.yaw(), -1};
+    const int pose = pick(rng_, 4);
+    const double turn = uniform(rng_, -0.2, 0.2);
+    if (pose == 0) {  // standing, spine out
+      book.yaw += M_PI / 2 + turn;
+    } else if (pose == 1) {  // leaning back, cover to the opening
+      book.yaw += turn;
+      book.lean = -uniform(rng_, 0.1, 0.5);
+    } else if (pose == 2) {  // leaning sideways on a divider
+      book.yaw += M_PI / 2 + turn;
+      book.lean = (chance(rng_, 0.5) ? 1 : -1) * uniform(rng_, 0.15, 0.6);
+    } else {  // lying on its cover
+      book.yaw += uniform(rng_, -M_PI, M_PI);
+      book.lean = M_PI / 2;
+    }
+    const Vec3 spot = on_floor(inside);
+    book.center = spot;
+    const Aabb around = bounds(book);
+    // Standing on the floor; a leaning book touches what it leans on with its top.
+    Vec3 at{spot.x, spot.y + (spot.y - around.lo.y), spot.z};
+    if (pose == 1 || pose == 2) {
+      const Vec3 top = box_to_world(book, {0, tall / 2, 0}) - book.center;
+      if (std::abs(top.x) > std::abs(top.z))
+        at.x =
+            top.x > 0 ? inside.hi.x - (around.hi.x - spot.x) : inside.lo.x + (spot.x - around.lo.x);
+      else
+        at.z =
+            top.z > 0 ? inside.hi.z - (around.hi.z - spot.z) : inside.lo.z + (spot.z - around.lo.z);
+    }
+    book.center = at;
+    return add_if_clear(book, 6, inside, taken);
+  }
+
+  // A printed box standing or lying, or a can.
+  bool put_pack(const Aabb& inside, const Wall& wall, ShapeKind kind, std::vector<Aabb>& taken) {
+    Shape pack{kind, {}, {}, wall.yaw() + uniform(rng_, -0.4, 0.4), -1};
+    if (kind == ShapeKind::kCylinder) {
+      const double radius = uniform(rng_, 0.02, 0.05);
+      pack.half = {radius, uniform(rng_, 0.03, 0.11), 0};
+    } else {
+      const double x = uniform(rng_, 0.02, 0.1), y = uniform(rng_, 0.015, 0.11);
+      pack.half = {x, y, uniform(rng_, 0.02, 0.1)};
+    }
+    const Vec3 spot = on_floor(inside);
+    pack.center = spot + Vec3{0, pack.half.y, 0};
+    return add_if_clear(pack, kind == ShapeKind::kCylinder && chance(rng_, 0.3) ? 5 : 6, inside,
+                        taken);
+  }
+
+  // A hand-sized catalogue thing standing in the bin.
+  bool put_thing(const Aabb& inside, const Wall& wall, int unit, std::vector<Aabb>& taken) {
+    const int i = hand_sized_piece();
+    if (i < 0) return false;
+    const Vec3 spot = on_floor(inside);
+    const double yaw = wall.yaw() + pick(rng_, 4) * M_PI / 2 + uniform(rng_, -0.25, 0.25);
+    const Aabb box = box_of(size_t(i), spot, yaw);
+    if (!box.within(inside, 0.0005)) return false;
+    for (const Aabb& other : taken)
+      if (box.overlaps(other, -0.002)) return false;
+    if (place(size_t(i), spot, yaw, 0.0, -1, unit) < 0) return false;
+    taken.push_back(box);
+    return true;
   }
 
   // A table with chairs round it, and a free-standing piece or two.
@@ -445,7 +588,7 @@ class Planner {
   Rng& rng_;
   RoomKind kind_;
   FurnishOptions options_;
-  int shelf_material_;
+  UnitMaterials unit_materials_;
   std::vector<size_t> pools_[int(Role::kCount)];
   std::array<Wall, 4> walls_;
   std::vector<Aabb> placed_;  // one per scene_.meshes entry, in its order
@@ -527,12 +670,18 @@ Scene generate_furnished_scene(uint64_t seed, RoomKind kind, const FurnitureCata
   // Robots' cameras ride low, people hold theirs at chest or eye height.
   s.camera_low = 0.3;
   s.camera_high = 1.8;
-  int shelf_material = -1;
+  UnitMaterials units;
   if (options.shelving) {  // painted metal, or wood
-    shelf_material = int(s.materials.size());
+    units.shelf = int(s.materials.size());
     s.materials.push_back(random_material(r, chance(r, 0.5) ? 2 : 0));
   }
-  Planner(s, catalog, r, kind, options, shelf_material).furnish();
+  if (options.shelving && options.bins > 0) {
+    units.cardboard = int(s.materials.size());
+    s.materials.push_back(random_material(r, 4));
+    units.metal = int(s.materials.size());
+    s.materials.push_back(random_material(r, 5));
+  }
+  Planner(s, catalog, r, kind, options, units).furnish();
   return s;
 }
 

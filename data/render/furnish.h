@@ -23,6 +23,10 @@ struct FurnishOptions {
   // One or two shelving units of open compartments stand against the walls, a few things in
   // each compartment, as in stores, stockrooms and picking cells (Scene::compartments).
   bool shelving = false;
+  // The fraction of those units that are picking bins, as in stockrooms and warehouses'
+  // picking cells: cardboard back and dividers, sheet-metal floors with a lip at the front, each
+  // bin crowded with books standing, leaning and lying, packs, cans and hand-sized things.
+  double bins = 0;
 };
 
 // Deterministic for (seed, kind, options) and the catalogue. `textures` may be empty: the

@@ -38,13 +38,28 @@ Vec3 rotate_y(const Vec3& v, double yaw) {
   return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z};
 }
 
-// A turn about the vertical with its cosine and sine worked out once: every ray of an image
-// visits every box and piece, and computing them per ray was a sixth of the renderer's time.
+// A turn about the vertical (after a box's lean, if it has one) with its cosines and sines
+// worked out once: every ray of an image visits every box and piece, and computing them per
+// ray was a sixth of the renderer's time. Upright frames skip the lean, so that their
+// arithmetic is what it was before boxes could lean.
 struct Turn {
-  double c = 1, s = 0;
-  explicit Turn(double yaw) : c(std::cos(yaw)), s(std::sin(yaw)) {}
-  Vec3 forward(const Vec3& v) const { return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z}; }
-  Vec3 back(const Vec3& v) const { return {c * v.x - s * v.z, v.y, s * v.x + c * v.z}; }
+  double c = 1, s = 0, lean_c = 1, lean_s = 0;
+  bool leans = false;
+  explicit Turn(double yaw, double lean = 0)
+      : c(std::cos(yaw)),
+        s(std::sin(yaw)),
+        lean_c(std::cos(lean)),
+        lean_s(std::sin(lean)),
+        leans(lean != 0) {}
+  Vec3 forward(Vec3 v) const {
+    if (leans) v = {v.x, lean_c * v.y - lean_s * v.z, lean_s * v.y + lean_c * v.z};
+    return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z};
+  }
+  Vec3 back(const Vec3& w) const {
+    const Vec3 v{c * w.x - s * w.z, w.y, s * w.x + c * w.z};
+    if (!leans) return v;
+    return {v.x, lean_c * v.y + lean_s * v.z, -lean_s * v.y + lean_c * v.z};
+  }
 };
 
 // The world bounds of the box lo..hi of a frame at `centre`, turned and scaled, with the margin.
@@ -86,7 +101,7 @@ struct PieceIndex {
     shapes.reserve(s.shapes.size());
     meshes.reserve(s.meshes.size());
     for (const Shape& sh : s.shapes) {
-      shapes.emplace_back(sh.yaw);
+      shapes.emplace_back(sh.yaw, sh.lean);
       bounds.push_back(bounds_of(sh, shapes.back()));
     }
     for (const MeshInstance& m : s.meshes) {
@@ -278,6 +293,10 @@ Vec3 shade_hit(const Scene& s, const PieceIndex& pieces, const Hit& hit, const V
 
 }  // namespace
 
+Vec3 box_to_world(const Shape& box, const Vec3& local) {
+  return box.center + Turn(box.yaw, box.lean).forward(local);
+}
+
 Hit trace(const Scene& s, const Vec3& o, const Vec3& d) {
   return nearest_hit(s, PieceIndex(s), o, d);
 }
@@ -300,7 +319,7 @@ bool inside_any_shape(const Scene& s, const Vec3& p, double m) {
       return true;
   }
   for (const Shape& sh : s.shapes) {
-    const Vec3 q = rotate_y(p - sh.center, -sh.yaw);
+    const Vec3 q = Turn(sh.yaw, sh.lean).back(p - sh.center);
     if (sh.kind == ShapeKind::kSphere && length(q) < sh.half.x + m) return true;
     if (sh.kind == ShapeKind::kCylinder && std::hypot(q.x, q.z) < sh.half.x + m &&
         std::abs(q.y) < sh.half.y + m)

@@ -61,6 +61,29 @@ Material random_material(Rng& r, int kind) {
       s = uniform(r, 0.35, 0.7);
       v = uniform(r, 0.25, 0.7);
       break;
+    case 4:  // cardboard: brown, matte, fibrous
+      m.pattern = Pattern::kNoise;
+      h = uniform(r, 24, 40);
+      s = uniform(r, 0.35, 0.6);
+      v = uniform(r, 0.35, 0.75);
+      m.specular = 0.02;
+      break;
+    case 5:  // sheet metal: grey, faintly blue, with highlights
+      m.pattern = chance(r, 0.5) ? Pattern::kNoise : Pattern::kSolid;
+      h = uniform(r, 190, 230);
+      s = uniform(r, 0, 0.08);
+      v = uniform(r, 0.45, 0.85);
+      m.specular = uniform(r, 0.3, 0.8);
+      m.shininess = uniform(r, 30, 150);
+      break;
+    case 6:  // printed packaging: saturated colours, fine patterns, often glossy
+      m.pattern = std::array{Pattern::kSolid, Pattern::kNoise, Pattern::kStripes,
+                             Pattern::kChecker}[pick(r, 4)];
+      s = uniform(r, 0.4, 1.0);
+      v = uniform(r, 0.3, 1.0);
+      m.specular = chance(r, 0.5) ? uniform(r, 0.1, 0.4) : 0.05;
+      m.shininess = uniform(r, 10, 80);
+      break;
     default:  // anything: fabric, plastic, metal
       m.pattern = std::array{Pattern::kSolid, Pattern::kNoise, Pattern::kStripes,
                              Pattern::kChecker}[pick(r, 4)];
@@ -76,6 +99,7 @@ Material random_material(Rng& r, int kind) {
   const double hue_shift = uniform(r, -20, 20);
   m.second = hsv(std::fmod(h + hue_shift + 360, 360), s, v * darker);
   m.scale = uniform(r, 0.1, 0.8);
+  if (kind == 6) m.scale *= 0.2;  // print is finer than furniture's grain
   return m;
 }
 

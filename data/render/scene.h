@@ -45,7 +45,12 @@ struct Shape {
   Vec3 half;       // box: half extents; cylinder: (radius, half height, -); sphere: (radius, -, -)
   double yaw = 0;  // rotation about the vertical axis (boxes)
   int material = 0;
+  // Boxes: a tilt about the box's own x axis before the yaw, as a book leans against a wall;
+  // > 0 tips its top towards its +z.
+  double lean = 0;
 };
+// A point given in a box's own frame (centred, before lean and yaw), in the world.
+Vec3 box_to_world(const Shape& box, const Vec3& local);
 
 struct Light {
   Vec3 position;
@@ -97,7 +102,8 @@ struct Scene {
 
 Scene generate_scene(uint64_t seed);
 
-// A procedural material: kind 0 paint (walls, ceilings), 1 flooring, 2 wood, 3 anything.
+// A procedural material: kind 0 paint (walls, ceilings), 1 flooring, 2 wood, 3 anything,
+// 4 cardboard, 5 sheet metal, 6 printed packaging (book covers, boxes, cans).
 Material random_material(std::mt19937_64& r, int kind);
 
 // Camera pose: position, and yaw / pitch / roll in radians (pitch > 0 looks up).

@@ -51,6 +51,8 @@ int synth(const Args& a) {
     throw UsageError("--tabletop is a fraction 0..1");
   if (a.has("shelf")) o.shelf_views = a.number("shelf");
   if (!(o.shelf_views >= 0 && o.shelf_views <= 1)) throw UsageError("--shelf is a fraction 0..1");
+  if (a.has("bins")) o.bins = a.number("bins");
+  if (!(o.bins >= 0 && o.bins <= 1)) throw UsageError("--bins is a fraction 0..1");
   if (a.has("room")) {
     o.room = render::parse_room_kind(a.get("room"));
     if (!o.room) throw UsageError("--room is one of " + render::room_kind_names());
@@ -59,7 +61,7 @@ int synth(const Args& a) {
   if (a.has("furnished")) o.furnished = a.number("furnished");
   o.photos = !a.flag("no-photos");
   if (!(o.furnished >= 0 && o.furnished <= 1)) throw UsageError("--furnished is a fraction 0..1");
-  data::check_synth_options(o, "--furnished");
+  data::check_synth_options(o, "camdepth synth");
   const int panorama = a.has("panorama") ? static_cast<int>(a.number("panorama")) : 0;
   if (o.render.samples_per_axis < 1 || o.render.samples_per_axis > 8)
     throw UsageError("--spp is 1..8");
@@ -127,6 +129,9 @@ Command synth_command() {
            {"shelf", "FRACTION",
             "the fraction of views into the compartments of shelving units (furnished rooms), "
             "0..1"},
+           {"bins", "FRACTION",
+            "the fraction of shelving units that are picking bins: cardboard, sheet-metal floors, "
+            "crowded with books, packs and cans (with --shelf), 0..1"},
            {"furnished", "FRACTION",
             "the fraction of rooms furnished from Sweet Home 3D's catalogue, 0..1"},
            {"room", "KIND",

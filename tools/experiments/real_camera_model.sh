@@ -6,8 +6,8 @@
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
-#        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--no-photos]
-#        [--average DECAY] [--validate-every N]
+#        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--bins B]
+#        [--no-photos] [--average DECAY] [--validate-every N]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
@@ -15,6 +15,7 @@
 # catalogue (issue 15); --close C: a fraction C of the viewpoints are close views of furniture;
 # --tabletop T: a fraction T of the furnished rooms' viewpoints look down at cluttered tops;
 # --shelf S: a fraction S of the furnished rooms' viewpoints look into shelf compartments;
+# --bins B: a fraction B of the shelving units are picking bins (cardboard, sheet metal, packed);
 # --no-photos: the furnished rooms get procedural materials instead of photographs (the
 # texture ablation). --average DECAY: validate and export an exponential moving average of the
 # weights (camdepth-train --average). --validate-every N: validate every N steps (500).
@@ -32,7 +33,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=() furnished=0 close=0 tabletop=0 shelf=0 photos=1 average=() validate_every=500
+balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -47,6 +48,7 @@ while [[ $# -gt 0 ]]; do
     --close) close=${2:?--close needs a fraction}; shift ;;
     --tabletop) tabletop=${2:?--tabletop needs a fraction}; shift ;;
     --shelf) shelf=${2:?--shelf needs a fraction}; shift ;;
+    --bins) bins=${2:?--bins needs a fraction}; shift ;;
     --average) average=(--average "${2:?--average needs a decay}"); shift ;;
     --validate-every) validate_every=${2:?--validate-every needs a number of steps}; shift ;;
     --no-photos) photos=0 ;;
@@ -63,6 +65,7 @@ render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
 [[ $close == 0 ]] || render+="&close=$close"
 [[ $tabletop == 0 ]] || render+="&tabletop=$tabletop"
 [[ $shelf == 0 ]] || render+="&shelf=$shelf"
+[[ $bins == 0 ]] || render+="&bins=$bins"
 [[ $photos == 1 ]] || render+="&photos=0"
 validate=(--validate "sun3d-fragment-2=generic:$real/sun3d_xtion?prefix=frag2_"
   --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
