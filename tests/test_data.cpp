@@ -90,6 +90,9 @@ TEST(Renderer, ASeedRendersTheSameImagesWhicheverCompilerBuiltIt) {
   o.furnished = 1;
   EXPECT_EQ(fingerprint(render_sample(99000299, 0, cam, o)), 6696318747546808330u);  // a window
   EXPECT_EQ(fingerprint(render_sample(99000301, 1, cam, o)), 5613917024827517577u);
+  o.shelf_views = 1;  // picking bins: leaning books, packs and cans
+  o.bins = 1;
+  EXPECT_EQ(fingerprint(render_sample(99000302, 0, cam, o)), 668220181020053840u);
 }
 
 TEST(Renderer, SameViewpointThroughDifferentCamerasAgrees) {

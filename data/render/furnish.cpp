@@ -456,7 +456,8 @@ class Planner {
       book.lean = -uniform(rng_, 0.1, 0.5);
     } else if (pose == 2) {  // leaning sideways on a divider
       book.yaw += M_PI / 2 + turn;
-      book.lean = (chance(rng_, 0.5) ? 1 : -1) * uniform(rng_, 0.15, 0.6);
+      const double side = chance(rng_, 0.5) ? 1 : -1;  // one draw per statement: a fixed order
+      book.lean = side * uniform(rng_, 0.15, 0.6);
     } else {  // lying on its cover
       book.yaw += uniform(rng_, -M_PI, M_PI);
       book.lean = M_PI / 2;
@@ -500,7 +501,8 @@ class Planner {
     const int i = hand_sized_piece();
     if (i < 0) return false;
     const Vec3 spot = on_floor(inside);
-    const double yaw = wall.yaw() + pick(rng_, 4) * M_PI / 2 + uniform(rng_, -0.25, 0.25);
+    const int quarter_turns = pick(rng_, 4);
+    const double yaw = wall.yaw() + quarter_turns * M_PI / 2 + uniform(rng_, -0.25, 0.25);
     const Aabb box = box_of(size_t(i), spot, yaw);
     if (!box.within(inside, 0.0005)) return false;
     for (const Aabb& other : taken)
