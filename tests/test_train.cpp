@@ -308,6 +308,10 @@ TEST_F(TrainRun, AKilledRunResumesWhereItStopped) {
   EXPECT_FALSE(fs::exists(dir_ / "killed" / "model.safetensors"));
   EXPECT_THROW(train::train(init, src, options(dir_ / "killed", 10)), Error)
       << "resumed without the average it was started with";
+  Model other = init;
+  other.arch.focal_normalization = 200.f;
+  EXPECT_THROW(train::train(other, src, averaged(dir_ / "killed")), Error)
+      << "resumed with another architecture than it was started with";
   const train::TrainResult r = train::train(init, src, averaged(dir_ / "killed"));
   EXPECT_EQ(r.first_step, 4);
   for (const char* file : {"checkpoint.safetensors", "model.safetensors"})

@@ -196,6 +196,13 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
   if (o.resume && fs::exists(ckpt)) {
     start = Model::load(ckpt.string());
     first_step = step_of(ckpt);
+    // The run goes on with the network it was started with; another one asked for would
+    // otherwise be ignored without a word.
+    if (start.arch.to_json() != initial.arch.to_json())
+      fail(ErrorKind::kInvalidArgument,
+           o.out_dir + " was started with another architecture than '" + initial.arch.name +
+               "' as given now: resume it with the architecture it was started with, or start "
+               "a new run (--fresh)");
   }
   if (o.skip_std > 0 && first_step == 0) balance_on_first_data(start, sources, o);
   TorchNet net(start);

@@ -7,7 +7,8 @@
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
 #        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--bins B]
-#        [--no-photos] [--average DECAY] [--validate-every N]
+#        [--no-photos] [--scale-range MIN,MAX] [--render-augment P] [--arch FILE]
+#        [--average DECAY] [--validate-every N]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
@@ -17,7 +18,10 @@
 # --shelf S: a fraction S of the furnished rooms' viewpoints look into shelf compartments;
 # --bins B: a fraction B of the shelving units are picking bins (cardboard, sheet metal, packed);
 # --no-photos: the furnished rooms get procedural materials instead of photographs (the
-# texture ablation). --average DECAY: validate and export an exponential moving average of the
+# texture ablation). --scale-range MIN,MAX and --render-augment P: the trainer's camera
+# augmentation, the rescale-and-crop factors (1,1.5) and the share of renders that get it (0.5).
+# --arch FILE: another architecture of the same layers (say, one with focal_normalization).
+# --average DECAY: validate and export an exponential moving average of the
 # weights (camdepth-train --average). --validate-every N: validate every N steps (500).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
 # --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
@@ -33,7 +37,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 average=() validate_every=500
+balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 scale_range=1,1.5 render_augment=0.5 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -49,6 +53,9 @@ while [[ $# -gt 0 ]]; do
     --tabletop) tabletop=${2:?--tabletop needs a fraction}; shift ;;
     --shelf) shelf=${2:?--shelf needs a fraction}; shift ;;
     --bins) bins=${2:?--bins needs a fraction}; shift ;;
+    --scale-range) scale_range=${2:?--scale-range needs MIN,MAX}; shift ;;
+    --render-augment) render_augment=${2:?--render-augment needs a probability}; shift ;;
+    --arch) arch=${2:?--arch needs a file}; shift ;;
     --average) average=(--average "${2:?--average needs a decay}"); shift ;;
     --validate-every) validate_every=${2:?--validate-every needs a number of steps}; shift ;;
     --no-photos) photos=0 ;;
@@ -77,6 +84,6 @@ if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
 "$bin/camdepth-train" --arch "$arch" --init-encoder "$encoder" "${balance[@]}" \
   --data "$render" --data "$render" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
-  --scale-range 1,1.5 --render-augment 0.5 --lr 2e-4 --warmup 200 --schedule cosine \
+  --scale-range "$scale_range" --render-augment "$render_augment" --lr 2e-4 --warmup 200 --schedule cosine \
   --steps "$steps" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" "${average[@]}" \
   "${validate[@]}" --validate-every "$validate_every"
