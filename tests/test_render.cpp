@@ -412,16 +412,13 @@ TEST_F(Library, WindowsOpenTheWallToTheSky) {
 }
 
 // A placed piece's footprint and height range in the world.
-struct Extent {
-  double lo[3], hi[3];
-};
-Extent extent_of(const MeshInstance& m, const FurniturePiece& p) {
+Box extent_of(const MeshInstance& m, const FurniturePiece& p) {
   const double c = std::abs(std::cos(m.yaw)), s = std::abs(std::sin(m.yaw));
   const double hx = 0.5 * (c * p.width + s * p.depth), hz = 0.5 * (s * p.width + c * p.depth);
   return {{m.position.x - hx, m.position.y, m.position.z - hz},
           {m.position.x + hx, m.position.y + p.height, m.position.z + hz}};
 }
-bool overlap(const Extent& a, const Extent& b, double margin) {
+bool overlap(const Box& a, const Box& b, double margin) {
   for (int i = 0; i < 3; ++i)
     if (a.hi[i] - margin <= b.lo[i] || b.hi[i] - margin <= a.lo[i]) return false;
   return true;
@@ -611,11 +608,10 @@ TEST(FurnishedRooms, ShelfViewsLookIntoCompartmentsFromJustOutside) {
         EXPECT_LE(t, across / 2 + 1e-6) << "seed " << seed << ": a compartment open sideways";
       }
       // What reaches into a compartment stands inside it: nothing else intrudes.
-      const Extent bin{{c.inside.lo.x, c.inside.lo.y, c.inside.lo.z},
-                       {c.inside.hi.x, c.inside.hi.y, c.inside.hi.z}};
+      const Box& bin = c.inside;
       for (const MeshInstance& m : s.meshes) {
         const FurniturePiece& piece = catalog->pieces()[size_t(m.piece)];
-        const Extent e = extent_of(m, piece);
+        const Box e = extent_of(m, piece);
         if (!overlap(e, bin, 0.006)) continue;
         for (int a = 0; a < 3; ++a)
           EXPECT_TRUE(e.lo[a] >= bin.lo[a] - 0.003 && e.hi[a] <= bin.hi[a] + 0.003)
@@ -655,26 +651,6 @@ TEST(FurnishedRooms, ShelfViewsLookIntoCompartmentsFromJustOutside) {
   EXPECT_LT(medians[medians.size() / 2], 0.9f) << "a shelf bin's distance, not the room's";
 }
 
-// The world box round a shape, from its corners.
-Box bounds_of(const Shape& sh) {
-  if (sh.kind != ShapeKind::kBox) {
-    const Vec3 half{sh.half.x, sh.kind == ShapeKind::kSphere ? sh.half.x : sh.half.y, sh.half.x};
-    return {sh.center - half, sh.center + half};
-  }
-  Box b{{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
-  for (int corner = 0; corner < 8; ++corner)
-    b = enclosing(b, box_to_world(sh, {corner & 1 ? sh.half.x : -sh.half.x,
-                                       corner & 2 ? sh.half.y : -sh.half.y,
-                                       corner & 4 ? sh.half.z : -sh.half.z}));
-  return b;
-}
-
-bool boxes_overlap(const Box& a, const Box& b, double margin) {
-  for (int i = 0; i < 3; ++i)
-    if (a.hi[i] - margin <= b.lo[i] || b.hi[i] - margin <= a.lo[i]) return false;
-  return true;
-}
-
 // Picking bins (the F200's scene): each bin's ceiling and floor are sheet metal, where a plain
 // unit's are wood or paint, and it is packed with things that stand inside it and clear of one
 // another, where a plain unit's compartments hold one to five.
@@ -700,15 +676,15 @@ TEST(FurnishedRooms, PickingBinsArePackedBetweenSheetMetalFloors) {
           EXPECT_LT(shine, 0.1) << "seed " << seed << ": a plain unit's boards";
         std::vector<Box> inside;
         for (const Shape& sh : s.shapes) {
-          const Box b = bounds_of(sh);
-          if (!boxes_overlap(b, c.inside, 0.003)) continue;
+          const Box b = world_bounds(sh);
+          if (!overlap(b, c.inside, 0.003)) continue;
           for (int a = 0; a < 3; ++a)
             ASSERT_TRUE(b.lo[a] >= c.inside.lo[a] - 1e-3 && b.hi[a] <= c.inside.hi[a] + 1e-3)
                 << "seed " << seed << (bins ? " bins" : " plain")
                 << ": a shape reaches into a bin, axis " << a << " " << b.lo[a] << ".." << b.hi[a]
                 << " in " << c.inside.lo[a] << ".." << c.inside.hi[a];
           for (const Box& other : inside)
-            EXPECT_FALSE(boxes_overlap(b, other, 0)) << "seed " << seed << ": things intersect";
+            EXPECT_FALSE(overlap(b, other, 0)) << "seed " << seed << ": things intersect";
           inside.push_back(b);
         }
         things[bins] += long(inside.size()) - (bins ? 1 : 0);  // a bin's lip is a shape too

@@ -427,16 +427,7 @@ class Planner {
   }
 
   static Aabb bounds(const Shape& s) {
-    if (s.kind == ShapeKind::kCylinder) {
-      const Vec3 half{s.half.x, s.half.y, s.half.x};
-      return {s.center - half, s.center + half};
-    }
-    Box b{{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
-    for (int corner = 0; corner < 8; ++corner) {
-      const Vec3 local{corner & 1 ? s.half.x : -s.half.x, corner & 2 ? s.half.y : -s.half.y,
-                       corner & 4 ? s.half.z : -s.half.z};
-      b = enclosing(b, box_to_world(s, local));
-    }
+    const Box b = world_bounds(s);
     return {b.lo, b.hi};
   }
 

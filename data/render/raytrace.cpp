@@ -76,15 +76,11 @@ Box turned_bounds(const Vec3& centre, const Vec3& lo, const Vec3& hi, const Turn
   return b;
 }
 
-Box bounds_of(const Shape& sh, const Turn& turn) {
-  if (sh.kind == ShapeKind::kSphere)
-    return turned_bounds(sh.center, Vec3{-1, -1, -1} * sh.half.x, Vec3{1, 1, 1} * sh.half.x,
-                         Turn(0), 1);
-  if (sh.kind == ShapeKind::kCylinder) {
-    const Vec3 half{sh.half.x, sh.half.y, sh.half.x};
-    return turned_bounds(sh.center, half * -1.0, half, Turn(0), 1);
-  }
-  return turned_bounds(sh.center, sh.half * -1.0, sh.half, turn, 1);
+// A shape's world bounds with the margin.
+Box bounds_of(const Shape& sh) {
+  Box b = world_bounds(sh);
+  const Vec3 m{kBoundsMargin, kBoundsMargin, kBoundsMargin};
+  return {b.lo - m, b.hi + m};
 }
 
 // What a scene's boxes and pieces need per ray, worked out once per image: their turns, and a
@@ -102,7 +98,7 @@ struct PieceIndex {
     meshes.reserve(s.meshes.size());
     for (const Shape& sh : s.shapes) {
       shapes.emplace_back(sh.yaw, sh.lean);
-      bounds.push_back(bounds_of(sh, shapes.back()));
+      bounds.push_back(bounds_of(sh));
     }
     for (const MeshInstance& m : s.meshes) {
       meshes.emplace_back(m.yaw);
@@ -295,6 +291,19 @@ Vec3 shade_hit(const Scene& s, const PieceIndex& pieces, const Hit& hit, const V
 
 Vec3 box_to_world(const Shape& box, const Vec3& local) {
   return box.center + Turn(box.yaw, box.lean).forward(local);
+}
+
+Box world_bounds(const Shape& sh) {
+  if (sh.kind != ShapeKind::kBox) {  // upright cylinders and spheres
+    const double r = sh.half.x, up = sh.kind == ShapeKind::kSphere ? r : sh.half.y;
+    return {sh.center - Vec3{r, up, r}, sh.center + Vec3{r, up, r}};
+  }
+  Box b{{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
+  for (int corner = 0; corner < 8; ++corner)
+    b = enclosing(b, box_to_world(sh, {corner & 1 ? sh.half.x : -sh.half.x,
+                                       corner & 2 ? sh.half.y : -sh.half.y,
+                                       corner & 4 ? sh.half.z : -sh.half.z}));
+  return b;
 }
 
 Hit trace(const Scene& s, const Vec3& o, const Vec3& d) {

@@ -76,21 +76,16 @@ Material random_material(Rng& r, int kind) {
       m.specular = uniform(r, 0.3, 0.8);
       m.shininess = uniform(r, 30, 150);
       break;
-    case 6:  // printed packaging: saturated colours, fine patterns, often glossy
+    default: {  // anything: fabric, plastic, metal; 6, printed packaging: saturated, glossier
+      const bool printed = kind == 6;
       m.pattern = std::array{Pattern::kSolid, Pattern::kNoise, Pattern::kStripes,
                              Pattern::kChecker}[pick(r, 4)];
-      s = uniform(r, 0.4, 1.0);
-      v = uniform(r, 0.3, 1.0);
-      m.specular = chance(r, 0.5) ? uniform(r, 0.1, 0.4) : 0.05;
+      s = printed ? uniform(r, 0.4, 1.0) : uniform(r, 0.1, 0.9);
+      v = printed ? uniform(r, 0.3, 1.0) : uniform(r, 0.2, 0.9);
+      const bool shiny = chance(r, printed ? 0.5 : 0.3);
+      m.specular = !shiny ? 0.05 : printed ? uniform(r, 0.1, 0.4) : uniform(r, 0.2, 0.6);
       m.shininess = uniform(r, 10, 80);
-      break;
-    default:  // anything: fabric, plastic, metal
-      m.pattern = std::array{Pattern::kSolid, Pattern::kNoise, Pattern::kStripes,
-                             Pattern::kChecker}[pick(r, 4)];
-      s = uniform(r, 0.1, 0.9);
-      v = uniform(r, 0.2, 0.9);
-      m.specular = chance(r, 0.3) ? uniform(r, 0.2, 0.6) : 0.05;
-      m.shininess = uniform(r, 10, 80);
+    }
   }
   m.base = hsv(h, s, v);
   // One draw per statement throughout: the order of draws within an expression is up to the

@@ -66,6 +66,9 @@ inline Box enclosing(const Box& b, const Vec3& p) {
           {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y), std::max(b.hi.z, p.z)}};
 }
 
+// The smallest axis-aligned box holding a shape.
+Box world_bounds(const Shape& shape);
+
 // The open inside of a shelf's compartment (axis-aligned, as the walls it stands against),
 // and the direction its open side faces.
 struct Compartment {
