@@ -64,19 +64,26 @@ if(NOT last_output MATCHES "model: +camdepth-fastdepth-unet \\(version renders-3
   message(FATAL_ERROR "the shipped-model recipe's model lacks its id or version:\n${last_output}")
 endif()
 run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/real --tiny)
-# The long run's options: renders only, shelf views in furnished rooms, the weights averaged.
+# The long run's options: renders only, shelf views in furnished rooms, the weights averaged,
+# the cameras' field of view narrowed.
 run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/real-average --tiny
-    --renders-only --furnished 0.5 --shelf 0.5 --average 0.9)
+    --renders-only --furnished 0.5 --shelf 0.5 --average 0.9 --hfov 25,90)
 if(NOT EXISTS ${WORK_DIR}/real-average/average.safetensors
    OR NOT EXISTS ${WORK_DIR}/real-average/model.safetensors)
   message(FATAL_ERROR "real_camera_model.sh --average left no weight average in its run")
+endif()
+# --hfov reaches the renderer's spec: a field of view it refuses stops the run.
+run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/wide --tiny --renders-only
+    --hfov 40,200)
+if(NOT last_output MATCHES "hfov=40,200[^\n]*hfov must be below 179 degrees")
+  message(FATAL_ERROR "real_camera_model.sh --hfov did not reach the renders:\n${last_output}")
 endif()
 # Kept in the repository and restored on a fresh machine, the run resumes at its last step.
 set(keep ${SOURCE_DIR}/tools/experiments/keep_run.py)
 run(0 ${keep} save ${WORK_DIR}/real-average ${WORK_DIR}/kept)
 run(0 ${keep} restore ${WORK_DIR}/kept ${WORK_DIR}/restored)
 run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/restored --tiny
-    --renders-only --furnished 0.5 --shelf 0.5 --average 0.9)
+    --renders-only --furnished 0.5 --shelf 0.5 --average 0.9 --hfov 25,90)
 if(NOT last_output MATCHES "resuming [^\n]*restored at step 3")
   message(FATAL_ERROR "the restored run did not resume at its step:\n${last_output}")
 endif()

@@ -7,6 +7,7 @@
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
 #        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--bins B]
+#        [--hfov MIN,MAX]
 #        [--no-photos] [--scale-range MIN,MAX] [--render-augment P] [--arch FILE]
 #        [--average DECAY] [--validate-every N]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
@@ -17,6 +18,7 @@
 # --tabletop T: a fraction T of the furnished rooms' viewpoints look down at cluttered tops;
 # --shelf S: a fraction S of the furnished rooms' viewpoints look into shelf compartments;
 # --bins B: a fraction B of the shelving units are picking bins (cardboard, sheet metal, packed);
+# --hfov MIN,MAX: the rendered cameras' horizontal field of view in degrees (40,100);
 # --no-photos: the furnished rooms get procedural materials instead of photographs (the
 # texture ablation). --scale-range MIN,MAX and --render-augment P: the trainer's camera
 # augmentation, the rescale-and-crop factors (1,1.5) and the share of renders that get it (0.5).
@@ -37,7 +39,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 scale_range=1,1.5 render_augment=0.5 average=() validate_every=500
+balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -53,6 +55,7 @@ while [[ $# -gt 0 ]]; do
     --tabletop) tabletop=${2:?--tabletop needs a fraction}; shift ;;
     --shelf) shelf=${2:?--shelf needs a fraction}; shift ;;
     --bins) bins=${2:?--bins needs a fraction}; shift ;;
+    --hfov) hfov=${2:?--hfov needs MIN,MAX in degrees}; shift ;;
     --scale-range) scale_range=${2:?--scale-range needs MIN,MAX}; shift ;;
     --render-augment) render_augment=${2:?--render-augment needs a probability}; shift ;;
     --arch) arch=${2:?--arch needs a file}; shift ;;
@@ -67,7 +70,7 @@ if [[ $tiny == 1 ]]; then steps=3 every=2; fi
 for f in "$encoder" "$real/sun3d_xtion" "$real/realsense_f200_apc"; do
   [[ -e $f ]] || { echo "real_camera_model.sh: $f is missing" >&2; exit 2; }
 done
-render='render:?hfov=40,100&pp=0.12&scenes=1000000&spp=1'
+render="render:?hfov=$hfov&pp=0.12&scenes=1000000&spp=1"
 [[ $furnished == 0 ]] || render+="&furnished=$furnished"
 [[ $close == 0 ]] || render+="&close=$close"
 [[ $tabletop == 0 ]] || render+="&tabletop=$tabletop"
