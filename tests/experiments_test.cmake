@@ -101,3 +101,16 @@ list(LENGTH rows n_rows)
 if(NOT n_rows EQUAL 16)
   message(FATAL_ERROR "real_cameras.md has ${n_rows} rows, expected 4 sources x (2 models + 2 floors)")
 endif()
+run(0 ${SOURCE_DIR}/tools/experiments/focal_response.sh ${WORK_DIR}/focal
+    ${WORK_DIR}/real/model.safetensors --tiny)
+file(STRINGS ${WORK_DIR}/focal/focal_response.md exponents ENCODING UTF-8
+     REGEX "^\\| model \\| [a-z0-9-]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| -?[0-9.]+ \\|$")
+set(cell "[0-9.]+ \\([0-9.]+\\)")  # abs.rel (sc.inv); CMake's regex has no {n}
+file(STRINGS ${WORK_DIR}/focal/focal_response.md bands ENCODING UTF-8
+     REGEX "^\\| model \\| [a-z -]+ views \\| ${cell} \\| ${cell} \\| ${cell} \\| ${cell} \\|$")
+list(LENGTH exponents n_exponents)
+list(LENGTH bands n_bands)
+if(NOT n_exponents EQUAL 3 OR NOT n_bands EQUAL 3)
+  message(FATAL_ERROR "focal_response.md has ${n_exponents} exponent and ${n_bands} field-of-view "
+                      "rows, expected 3 real sources and 3 kinds of view")
+endif()
