@@ -49,9 +49,8 @@ for m in "${models[@]}"; do
   name=$(basename "$m" .safetensors)
   mkdir -p "$out/$name"
   for s in "${sources[@]}"; do
-    src=${s%%=*} dir=${s#*=}
-    query=${dir#*\?} dir=${dir%%\?*}
-    [[ $query == "$dir" ]] && query= || query="?$query"
+    src=${s%%=*} dir=${s#*=} query=
+    if [[ $dir == *\?* ]]; then query="?${dir#*\?}" dir=${dir%%\?*}; fi
     for k in "${scales[@]}"; do
       json=$out/$name/$src.f$k.json
       [[ -f $json ]] && continue  # done in an earlier run
