@@ -325,6 +325,42 @@ TEST_F(TrainRun, AKilledRunResumesWhereItStopped) {
       << "the exported average is the last weights";
 }
 
+// A run that changes its data part-way (as the long run of docs/EXPERIMENTS.md did) ends its
+// first part with --until and resumes it with the other data: the learning rate must follow
+// the whole run's schedule, so that the two parts make the run they would make unbroken.
+TEST_F(TrainRun, ARunEndedAtAStepGoesOnAsOneRun) {
+  auto src = sources();
+  const Model init = Model::random(load_arch("small"), 4);
+  auto cosine = [](const fs::path& dir) {
+    train::TrainOptions o = options(dir, 8);
+    o.schedule = "cosine";
+    return o;
+  };
+  train::train(init, src, cosine(dir_ / "straight"));
+  train::TrainOptions first = cosine(dir_ / "parts");
+  first.until = 5;
+  const train::TrainResult r1 = train::train(init, src, first);
+  EXPECT_EQ(r1.last_step, 5);
+  EXPECT_EQ(Model::load((dir_ / "parts" / "model.safetensors").string()).version, "step-5");
+  train::TrainOptions too_early = cosine(dir_ / "parts");
+  too_early.until = 3;
+  EXPECT_THROW(train::train(init, src, too_early), Error) << "resumed past the step to end at";
+  const train::TrainResult r2 = train::train(init, src, cosine(dir_ / "parts"));
+  EXPECT_EQ(r2.first_step, 5);
+  EXPECT_LT(max_difference(Model::load((dir_ / "straight" / "model.safetensors").string()),
+                           Model::load((dir_ / "parts" / "model.safetensors").string())),
+            1e-4)
+      << "the run in two parts differs from the unbroken one";
+  std::ifstream log(dir_ / "parts" / "log.jsonl");
+  double lr_at_5 = 0;
+  for (std::string l; std::getline(log, l);) {
+    const auto j = nlohmann::json::parse(l);
+    if (j.value("step", -1) == 5 && j.contains("lr")) lr_at_5 = j.at("lr");
+  }
+  EXPECT_NEAR(lr_at_5, cosine(dir_).lr * 0.5 * (1 + std::cos(M_PI * 5 / 8)), 1e-9)
+      << "the second part's learning rate is not the whole run's schedule";
+}
+
 TEST(WeightAverage, IsTheMovingAverageWithItsDecayRampingUp) {
   const std::map<std::string, torch::Tensor> first{{"w", torch::tensor({1.0f, -2.0f})}};
   train::WeightAverage average(first, 0.5);

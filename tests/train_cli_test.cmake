@@ -90,6 +90,8 @@ run(2 ${CAMDEPTH} consistency --model ${WORK_DIR}/run/model.safetensors --data g
 
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x --steps -3)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
+    --steps 10 --until 11)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
     --render-augment 2)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --out ${WORK_DIR}/x)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/mobilenetv2-unet.json --data generic:${WORK_DIR}/views

@@ -75,6 +75,7 @@ int run(const Args& a) {
   TrainOptions o;
   o.out_dir = a.need("out");
   if (a.has("steps")) o.steps = a.integer("steps", 1, 100000000);
+  if (a.has("until")) o.until = a.integer("until", 1, o.steps);
   if (a.has("batch")) o.batch = a.integer("batch", 1, 1024);
   if (a.has("batch-pixels")) o.batch_pixels = a.integer("batch-pixels", 64, 1 << 30);
   if (a.has("render-augment")) o.render_augment = a.number("render-augment");
@@ -152,6 +153,9 @@ cli::Program train_program() {
        true, true},
       {"out", "RUN_DIR", "the run: checkpoints, log.jsonl and model.safetensors", true},
       {"steps", "N", "optimizer steps (1000)"},
+      {"until", "STEP",
+       "end after this step, checkpointed and exported; the learning rate still follows "
+       "--steps, so that a later start (with other --data, say) resumes there as one run"},
       {"batch", "N", "images per batch (4)"},
       {"batch-pixels", "P", "instead of --batch: max(1, P / (W*H)) images of each batch's size"},
       {"sizes", "WxH,...",

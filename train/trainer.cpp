@@ -185,6 +185,9 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
              "' predicts depth only (use its encoder with --init-encoder instead)");
   if (o.batch <= 0 || o.steps <= 0)
     fail(ErrorKind::kInvalidArgument, "batch and steps must be > 0");
+  if (o.until < 0 || o.until > o.steps)
+    fail(ErrorKind::kInvalidArgument, "the step to end at must be within the run's steps");
+  const int end = o.until > 0 ? o.until : o.steps;
   if (o.threads > 0) torch::set_num_threads(o.threads);
   torch::manual_seed(o.seed);
   const fs::path dir(o.out_dir);
@@ -219,6 +222,10 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
            o.out_dir + " averages its weights: resume it as it was started, with --average");
     if (!o.quiet) std::cerr << "resuming " << o.out_dir << " at step " << first_step << "\n";
   }
+  if (first_step > end)
+    fail(ErrorKind::kInvalidArgument, o.out_dir + " is at step " + std::to_string(first_step) +
+                                          ", past the step to end at (" + std::to_string(end) +
+                                          ")");
 
   std::ofstream log(dir / "log.jsonl", std::ios::app);
   std::map<std::tuple<int, int, int>, Graph> graphs;
@@ -233,9 +240,9 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
                       [&, step] { return draw_step(sources, step, multiple, o); });
   };
   std::future<StepBatch> next = prefetch(first_step);
-  for (int step = first_step; step < o.steps; ++step) {
+  for (int step = first_step; step < end; ++step) {
     const StepBatch drawn = next.get();
-    if (step + 1 < o.steps && step + 1 != o.stop_after) next = prefetch(step + 1);
+    if (step + 1 < end && step + 1 != o.stop_after) next = prefetch(step + 1);
     const Batch& b = drawn.batch;
     const cv::Size size = drawn.size;
     const int n = int(b.depth.size(0));
@@ -263,7 +270,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double ips = images / secs;
-    if (step % o.log_every == 0 || step + 1 == o.steps) {
+    if (step % o.log_every == 0 || step + 1 == end) {
       log << nlohmann::json{{"step", step},
                             {"loss", value},
                             {"depth", loss.depth},
@@ -280,7 +287,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
           << std::flush;
       if (!o.quiet) {
         const double eta =
-            (o.steps - step - 1) * double(images) / (step + 1 - first_step) / std::max(ips, 1e-9);
+            (end - step - 1) * double(images) / (step + 1 - first_step) / std::max(ips, 1e-9);
         std::fprintf(stderr,
                      "\rstep %d/%d  loss %.4f  (d %.4f g %.4f c %.4f n %.4f)  lr %.2e  %.2f img/s  "
                      "ETA %.0f s   ",
@@ -295,8 +302,8 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
       return killed;
     }
     const bool validate_now = !validation.empty() && o.validate_every > 0 &&
-                              ((step + 1) % o.validate_every == 0 || step + 1 == o.steps);
-    if ((step + 1) % o.checkpoint_every == 0 || step + 1 == o.steps || validate_now)
+                              ((step + 1) % o.validate_every == 0 || step + 1 == end);
+    if ((step + 1) % o.checkpoint_every == 0 || step + 1 == end || validate_now)
       write_checkpoint(net, opt, average.get(), step + 1, dir);
     if (validate_now)
       log_validation(dir / (average ? kAverageFile : "checkpoint.safetensors"), step + 1,
@@ -306,7 +313,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
 
   TrainResult r;
   r.first_step = first_step;
-  r.last_step = o.steps;
+  r.last_step = end;
   const size_t k = std::max<size_t>(1, losses.size() / 10);
   for (size_t i = 0; i < k && i < losses.size(); ++i) {
     r.first_loss += losses[i] / k;
@@ -316,7 +323,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
       images /
       std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   Model out = average ? net.to_model(average->weights()) : net.to_model();
-  out.version = "step-" + std::to_string(o.steps);
+  out.version = "step-" + std::to_string(end);
   r.model_path = (dir / "model.safetensors").string();
   out.save(r.model_path);
   return r;

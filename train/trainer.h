@@ -30,6 +30,9 @@ struct TrainOptions {
   // so that steps of large and small sizes cost about the same.
   int64_t batch_pixels = 0;
   int steps = 1000;
+  // > 0: end after this step, checkpointed and exported, with the schedule still that of
+  // `steps`, so that a later start resumes there (with other data, say) as one run.
+  int until = 0;
   double lr = 1e-4;
   std::string schedule = "cosine";  // constant, cosine, step (x0.5 at 50% and 75%)
   int warmup = 0;                   // linear warm-up steps

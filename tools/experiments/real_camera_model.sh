@@ -9,7 +9,7 @@
 #        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--bins B]
 #        [--hfov MIN,MAX]
 #        [--no-photos] [--scale-range MIN,MAX] [--render-augment P] [--arch FILE]
-#        [--average DECAY] [--validate-every N]
+#        [--average DECAY] [--validate-every N] [--until STEP]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
@@ -25,6 +25,8 @@
 # --arch FILE: another architecture of the same layers (say, one with focal_normalization).
 # --average DECAY: validate and export an exponential moving average of the
 # weights (camdepth-train --average). --validate-every N: validate every N steps (500).
+# --until STEP: end after STEP of the run's steps (camdepth-train --until), so that the same
+# RUN_DIR started again, with another mix say, goes on as one run.
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
 # --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
@@ -39,7 +41,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
+until=() balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -61,6 +63,7 @@ while [[ $# -gt 0 ]]; do
     --arch) arch=${2:?--arch needs a file}; shift ;;
     --average) average=(--average "${2:?--average needs a decay}"); shift ;;
     --validate-every) validate_every=${2:?--validate-every needs a number of steps}; shift ;;
+    --until) until=(--until "${2:?--until needs a step}"); shift ;;
     --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -88,5 +91,5 @@ if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
   --data "$render" --data "$render" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range "$scale_range" --render-augment "$render_augment" --lr 2e-4 --warmup 200 --schedule cosine \
-  --steps "$steps" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" "${average[@]}" \
+  --steps "$steps" "${until[@]}" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" "${average[@]}" \
   "${validate[@]}" --validate-every "$validate_every"
