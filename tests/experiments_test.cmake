@@ -94,6 +94,13 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/wide --ti
 if(NOT last_output MATCHES "hfov=40,200[^\n]*hfov must be below 179 degrees")
   message(FATAL_ERROR "real_camera_model.sh --hfov did not reach the renders:\n${last_output}")
 endif()
+# --focal-normalization reaches the trained architecture.
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/focal200 --tiny
+    --renders-only --focal-normalization 200)
+run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/focal200/model.safetensors)
+if(NOT last_output MATCHES "\"focal_normalization\": 200")
+  message(FATAL_ERROR "real_camera_model.sh --focal-normalization did not reach the model:\n${last_output}")
+endif()
 # Kept in the repository and restored on a fresh machine, the run resumes at its last step.
 set(keep ${SOURCE_DIR}/tools/experiments/keep_run.py)
 run(0 ${keep} save ${WORK_DIR}/real-average ${WORK_DIR}/kept)
