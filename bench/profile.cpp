@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -140,10 +141,22 @@ Config parse_layer_config(const std::string& text) {
   return {"shipped", n, size[0].width, size[0].height};
 }
 
+constexpr const char* kUsage =
+    "usage: camdepth_profile [--device D] [--repeats N] [--compare] [--quick] [--nets A,B]\n"
+    "                        [--sizes WxH,...] [--no-layers] [--layers-at NxWxH] [--write FILE]\n"
+    "Times whole networks (the shipped model, small, resnet50 or --nets; batch 1 and 4 at\n"
+    "256x192, 320x320, 640x480 or --sizes) and the shipped model's layers (--layers-at, "
+    "1x640x480)\n"
+    "on the engine, with --compare beside libtorch; Markdown on stdout, or into FILE's section.\n";
+
 Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    }
     if (a == "--compare") {
       o.compare = true;
       continue;
@@ -184,7 +197,7 @@ int main(int argc, char** argv) {
   try {
     return camdepth::bench::run(camdepth::bench::parse(argc, argv));
   } catch (const std::exception& e) {
-    std::cerr << "camdepth_profile: " << e.what() << "\n";
+    std::cerr << "camdepth_profile: " << e.what() << " (--help for the usage)\n";
     return 1;
   }
 }
