@@ -309,6 +309,9 @@ SynthOptions synth_options(const std::map<std::string, std::string>& q, const st
   o.bins = number(q, "bins", 0, spec);
   if (!(o.bins >= 0 && o.bins <= 1))
     fail(ErrorKind::kInvalidArgument, spec + ": bins is a fraction 0..1");
+  o.groceries = number(q, "groceries", 0, spec);
+  if (!(o.groceries >= 0 && o.groceries <= 1))
+    fail(ErrorKind::kInvalidArgument, spec + ": groceries is a fraction 0..1");
   if (const auto room = q.find("room"); room != q.end()) {
     o.room = render::parse_room_kind(room->second);
     if (!o.room)

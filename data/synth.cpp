@@ -64,6 +64,11 @@ void check_synth_options(const SynthOptions& o, const std::string& where) {
          where +
              ": bins are a kind of shelving unit, which furnished rooms get with shelf views "
              "(shelf above 0)");
+  if (o.groceries > 0 && !(o.tabletop_views > 0))
+    fail(ErrorKind::kInvalidArgument,
+         where +
+             ": groceries stand on the cluttered tops that furnished rooms get with table-top "
+             "views (tabletop above 0)");
   if (o.furnished > 0 && !render::FurnitureCatalog::installed())
     fail(ErrorKind::kInvalidArgument,
          where +
@@ -89,6 +94,7 @@ render::Scene synth_scene(uint64_t scene_seed, const SynthOptions& o) {
   furnish.cluttered = o.tabletop_views > 0;
   furnish.shelving = o.shelf_views > 0;
   furnish.bins = o.bins;
+  furnish.groceries = o.groceries;
   render::Scene scene = render::generate_furnished_scene(
       scene_seed, kind, *catalog, o.photos ? render::installed_textures() : none, furnish);
   scene.mesh_images = o.photos;

@@ -41,15 +41,18 @@ struct SynthOptions {
   // furnished rooms get shelving units (render::FurnishOptions::shelving).
   double shelf_views = 0;
   double bins = 0;  // the fraction of shelving units that are picking bins (FurnishOptions::bins)
+  // The fraction of cluttered tops that also carry packs, cans, bottles and fruit
+  // (FurnishOptions::groceries; needs table-top views).
+  double groceries = 0;
   double furnished = 0;  // fraction of scenes furnished from Sweet Home 3D's catalogue
   std::optional<render::RoomKind> room;  // furnished rooms of this kind; else any kind
   bool photos = true;  // furnished rooms' photographic textures (floors, walls, the models')
 };
 
 // The render options of a spec (spp=1..8, close=0..1, tabletop=0..1, shelf=0..1, bins=0..1,
-// furnished=0..1, room=KIND, photos=0|1), with the defaults elsewhere. Furnished rooms need
-// Debian's sweethome3d-furniture: without it they are refused here, not when the first scene is
-// drawn.
+// groceries=0..1, furnished=0..1, room=KIND, photos=0|1), with the defaults elsewhere. Furnished
+// rooms need Debian's sweethome3d-furniture: without it they are refused here, not when the first
+// scene is drawn.
 SynthOptions synth_options(const std::map<std::string, std::string>& options,
                            const std::string& spec);
 

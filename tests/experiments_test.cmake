@@ -94,6 +94,12 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/wide --ti
 if(NOT last_output MATCHES "hfov=40,200[^\n]*hfov must be below 179 degrees")
   message(FATAL_ERROR "real_camera_model.sh --hfov did not reach the renders:\n${last_output}")
 endif()
+# --groceries reaches the renders' spec: without table-top views it is refused.
+run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/groceries --tiny
+    --renders-only --furnished 0.5 --groceries 1)
+if(NOT last_output MATCHES "groceries=1[^\n]*groceries stand on the cluttered tops")
+  message(FATAL_ERROR "real_camera_model.sh --groceries did not reach the renders:\n${last_output}")
+endif()
 # --focal-normalization reaches the trained architecture.
 run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/focal200 --tiny
     --renders-only --focal-normalization 200)

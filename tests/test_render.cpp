@@ -521,6 +521,17 @@ TEST(FurnishedRooms, SpecOptionsAreChecked) {
         data::synth_options({{"furnished", "1"}, {"shelf", "0.2"}, {"bins", bad}}, "render:"),
         Error)
         << "bins=" << bad;
+  EXPECT_THROW(data::synth_options({{"furnished", "1"}, {"groceries", "1"}}, "render:"), Error)
+      << "groceries stand on cluttered tops, which come with table-top views";
+  EXPECT_DOUBLE_EQ(data::synth_options(
+                       {{"furnished", "1"}, {"tabletop", "0.2"}, {"groceries", "0.5"}}, "render:")
+                       .groceries,
+                   0.5);
+  for (const char* bad : {"1.5", "-0.1", "some"})
+    EXPECT_THROW(data::synth_options({{"furnished", "1"}, {"tabletop", "0.2"}, {"groceries", bad}},
+                                     "render:"),
+                 Error)
+        << "groceries=" << bad;
 }
 
 // The depths of the pixels with a depth, and their median.
@@ -700,6 +711,47 @@ TEST(FurnishedRooms, PickingBinsArePackedBetweenSheetMetalFloors) {
   const double packed = double(things[1]) / compartments[1];
   EXPECT_LT(plain, 3.0) << "one to five things in a plain compartment";
   EXPECT_GT(packed, 4.0) << "a bin is packed (plain: " << plain << ")";
+}
+
+// Groceries (the D4xx's scene): the cluttered tops of a kitchen also carry packs, cans,
+// bottles and fruit, each standing on a top (within 5 mm of the surface under its centre),
+// clear of the others and of every piece but the one it stands on. Without them a furnished
+// room without shelving has no shapes at all.
+TEST(FurnishedRooms, GroceriesStandOnTopsClearOfEachOther) {
+  const auto catalog = FurnitureCatalog::installed();
+  if (!catalog) GTEST_SKIP() << "sweethome3d-furniture is not installed (tools/install-deps.sh)";
+  FurnishOptions options;
+  options.cluttered = true;
+  EXPECT_TRUE(
+      generate_furnished_scene(1, RoomKind::kKitchen, *catalog, {}, options).shapes.empty());
+  options.groceries = 1;
+  size_t things = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const Scene s = generate_furnished_scene(seed, RoomKind::kKitchen, *catalog, {}, options);
+    Scene bare = s;  // what the things stand on
+    bare.shapes.clear();
+    std::vector<Box> bases;  // one per thing: a bottle's cap stands on its body
+    for (const Shape& sh : s.shapes) {
+      const Box b = world_bounds(sh);
+      const bool on_a_body = std::any_of(bases.begin(), bases.end(), [&](const Box& o) {
+        return std::abs(o.hi.y - b.lo.y) < 1e-9 && b.lo.x > o.lo.x && b.hi.x < o.hi.x;
+      });
+      if (on_a_body) continue;
+      const Vec3 base = (b.lo + b.hi) * 0.5;
+      const Hit below = trace(bare, {base.x, b.lo.y + 0.005, base.z}, {0, -1, 0});
+      EXPECT_TRUE(below.t > 0 && below.t < 0.011)
+          << "seed " << seed << ": a thing's base is " << below.t - 0.005 << " m above the surface";
+      for (const Box& other : bases)
+        EXPECT_FALSE(overlap(b, other, 0)) << "seed " << seed << ": things intersect";
+      int pieces_met = 0;
+      for (const MeshInstance& m : s.meshes)
+        pieces_met += overlap(b, extent_of(m, catalog->pieces()[size_t(m.piece)]), 0.003);
+      EXPECT_LE(pieces_met, 1) << "seed " << seed << ": a thing intersects a piece it is not on";
+      bases.push_back(b);
+    }
+    things += bases.size();
+  }
+  EXPECT_GT(things, 4 * 5u) << "a kitchen's tops carry groceries";
 }
 
 }  // namespace

@@ -111,6 +111,8 @@ if(NOT last_output MATCHES "kitchen, living-room")
   message(FATAL_ERROR "--room attic did not list the kinds of room:\n${last_output}")
 endif()
 run(2 ${CAMDEPTH} synth --out ${WORK_DIR}/y --furnished 2)
+run(2 ${CAMDEPTH} synth --out ${WORK_DIR}/y --furnished 1 --tabletop 0.5 --groceries 2)
+run(2 ${CAMDEPTH} synth --out ${WORK_DIR}/y --furnished 1 --groceries 1)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data "render:?furnished=-1" --out ${WORK_DIR}/x)
 # A furnished room of a chosen kind through the camera asked for (Debian's furniture installed
 # by tools/install-deps.sh).

@@ -149,7 +149,7 @@ cli::Program train_program() {
       {"data", "SPEC",
        "training data: a data set (generic:DIR, kitti:DIR, nyu:DIR, ...) or the "
        "renderer (render:?f=MIN,MAX|hfov=MIN,MAX[&pp=JITTER][&scenes=N][&spp=N][&close=F]"
-       " [&furnished=F] [&tabletop=F] [&shelf=F] [&bins=F]); repeat it to mix",
+       " [&furnished=F] [&tabletop=F] [&shelf=F] [&bins=F] [&groceries=F]); repeat it to mix",
        true, true},
       {"out", "RUN_DIR", "the run: checkpoints, log.jsonl and model.safetensors", true},
       {"steps", "N", "optimizer steps (1000)"},

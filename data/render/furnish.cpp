@@ -471,9 +471,10 @@ class Planner {
     return add_if_clear(book, 6, inside, taken);
   }
 
-  // A printed box standing or lying, or a can.
-  bool put_pack(const Aabb& inside, const Wall& wall, ShapeKind kind, std::vector<Aabb>& taken) {
-    Shape pack{kind, {}, {}, wall.yaw() + uniform(rng_, -0.4, 0.4), -1};
+  // A printed box standing or lying, or a can, of a random size, turned by about `yaw`; its
+  // centre is still to be set.
+  Shape random_pack(ShapeKind kind, double yaw) {
+    Shape pack{kind, {}, {}, yaw + uniform(rng_, -0.4, 0.4), -1};
     if (kind == ShapeKind::kCylinder) {
       const double radius = uniform(rng_, 0.02, 0.05);
       pack.half = {radius, uniform(rng_, 0.03, 0.11), 0};
@@ -481,6 +482,12 @@ class Planner {
       const double x = uniform(rng_, 0.02, 0.1), y = uniform(rng_, 0.015, 0.11);
       pack.half = {x, y, uniform(rng_, 0.02, 0.1)};
     }
+    return pack;
+  }
+
+  // A printed box standing or lying, or a can.
+  bool put_pack(const Aabb& inside, const Wall& wall, ShapeKind kind, std::vector<Aabb>& taken) {
+    Shape pack = random_pack(kind, wall.yaw());
     const Vec3 spot = on_floor(inside);
     pack.center = spot + Vec3{0, pack.half.y, 0};
     return add_if_clear(pack, kind == ShapeKind::kCylinder && chance(rng_, 0.3) ? 5 : 6, inside,
@@ -573,7 +580,110 @@ class Planner {
         const double yaw = host.yaw + quarter_turns * M_PI / 2 + uniform(rng_, -0.3, 0.3);
         if (place(size_t(i), position, yaw, 0.0, int(h)) >= 0) ++placed;
       }
+      if (options_.cluttered && options_.groceries > 0 && chance(rng_, options_.groceries))
+        put_groceries_on(h, top);
     }
+  }
+
+  // Three to ten printed packs, cans, bottles and fruit on the top of instance `h`, `top`
+  // metres above its base, among the catalogue's things there (FurnishOptions::groceries).
+  void put_groceries_on(size_t h, double top) {
+    const MeshInstance host = scene_.meshes[h];
+    const FurniturePiece& p = catalog_.pieces()[size_t(host.piece)];
+    const Top surface{host.position + Vec3{0, top, 0}, host.yaw, p.width / 2 - 0.02,
+                      p.depth / 2 - 0.02};
+    std::vector<Aabb> taken;
+    const int items = 3 + pick(rng_, 8);
+    for (int k = 0, placed = 0; k < 10 * items && placed < items; ++k) {
+      const double lx = uniform(rng_, -surface.half_x, surface.half_x);
+      const double lz = uniform(rng_, -surface.half_z, surface.half_z);
+      const Vec3 spot = surface.to_world(lx, lz);
+      const int what = pick(rng_, 10);
+      std::vector<Shape> parts;
+      int material_kind = 6;  // printed
+      if (what < 4) {
+        parts.push_back(random_pack(ShapeKind::kBox, host.yaw + uniform(rng_, -M_PI, M_PI)));
+      } else if (what < 7) {
+        parts.push_back(random_pack(ShapeKind::kCylinder, 0));
+        if (chance(rng_, 0.3)) material_kind = 5;  // a bare tin
+      } else if (what < 9) {                       // a bottle and its cap
+        const double radius = uniform(rng_, 0.025, 0.045), half = uniform(rng_, 0.07, 0.15);
+        const double cap = uniform(rng_, 0.008, 0.02);
+        parts.push_back({ShapeKind::kCylinder, {}, {radius, half, 0}, 0, -1});
+        parts.push_back({ShapeKind::kCylinder, {0, 2 * half, 0}, {radius * 0.45, cap, 0}, 0, -1});
+        material_kind = 3;  // plastic
+      } else {              // a piece of fruit
+        const double radius = uniform(rng_, 0.03, 0.05);
+        parts.push_back({ShapeKind::kSphere, {}, {radius, 0, 0}, 0, -1});
+        material_kind = 3;
+      }
+      placed += add_on_top(parts, spot, material_kind, surface, int(h), taken);
+    }
+  }
+
+  // A rectangle `half_x` by `half_z` about `centre`, turned by `yaw` as its piece is.
+  struct Top {
+    Vec3 centre;
+    double yaw, half_x, half_z;
+    Vec3 to_world(double lx, double lz) const {
+      const double c = std::cos(yaw), s = std::sin(yaw);
+      return centre + Vec3{c * lx + s * lz, 0, -s * lx + c * lz};
+    }
+    bool holds(double wx, double wz) const {
+      const double dx = wx - centre.x, dz = wz - centre.z;
+      const double c = std::cos(yaw), s = std::sin(yaw);
+      return std::abs(c * dx - s * dz) <= half_x && std::abs(s * dx + c * dz) <= half_z;
+    }
+  };
+
+  // The height of the surface under (x, z) near `y` (a top): NaN where there is none within
+  // 2 cm, over a sink's basin or a hole, say.
+  double surface_near(double x, double y, double z) const {
+    const Hit below = trace(scene_, {x, y + 0.02, z}, {0, -1, 0});
+    if (below.t < 0 || below.t > 0.04) return std::nan("");
+    return y + 0.02 - below.t;
+  }
+
+  // Stands one thing of `parts` (each part's centre given as where its base is, from the
+  // thing's base) at `spot`, on the surface found there, if its bounds are within `surface`
+  // and clear of everything placed (but `host`) and of `taken`; each part gets a material of
+  // `material_kind`.
+  bool add_on_top(std::vector<Shape> parts, const Vec3& spot, int material_kind, const Top& surface,
+                  int host, std::vector<Aabb>& taken) {
+    Aabb box{{1e9, 1e9, 1e9}, {-1e9, -1e9, -1e9}};
+    for (Shape& part : parts) {
+      const double rise = part.kind == ShapeKind::kSphere ? part.half.x : part.half.y;
+      part.center = spot + part.center + Vec3{0, rise, 0};
+      const Aabb b = bounds(part);
+      box = {{std::min(box.lo.x, b.lo.x), std::min(box.lo.y, b.lo.y), std::min(box.lo.z, b.lo.z)},
+             {std::max(box.hi.x, b.hi.x), std::max(box.hi.y, b.hi.y), std::max(box.hi.z, b.hi.z)}};
+    }
+    for (const double x : {box.lo.x, box.hi.x})
+      for (const double z : {box.lo.z, box.hi.z})
+        if (!surface.holds(x, z)) return false;
+    // The piece's own surface must carry it: level within 5 mm under its corners and centre.
+    const double base = surface_near(spot.x, spot.y, spot.z);
+    if (std::isnan(base)) return false;
+    for (const double x : {box.lo.x, box.hi.x})
+      for (const double z : {box.lo.z, box.hi.z})
+        if (!(std::abs(surface_near(x, spot.y, z) - base) <= 0.005)) return false;
+    const Vec3 rise{0, base - spot.y, 0};
+    for (Shape& part : parts) part.center = part.center + rise;
+    box = {box.lo + rise, box.hi + rise};
+    if (!inside_room(box, 0)) return false;
+    for (size_t k = 0; k < placed_.size(); ++k)
+      if (int(k) != host && box.overlaps(placed_[k], 0.002)) return false;
+    for (const Aabb& other : units_)
+      if (box.overlaps(other, 0.002)) return false;
+    for (const Aabb& other : taken)
+      if (box.overlaps(other, -0.002)) return false;
+    for (Shape& part : parts) {
+      part.material = int(scene_.materials.size());
+      scene_.materials.push_back(random_material(rng_, material_kind));
+      scene_.shapes.push_back(part);
+    }
+    taken.push_back(box);
+    return true;
   }
 
   Scene& scene_;

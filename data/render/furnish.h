@@ -27,6 +27,9 @@ struct FurnishOptions {
   // picking cells: cardboard back and dividers, sheet-metal floors with a lip at the front, each
   // bin crowded with books standing, leaning and lying, packs, cans and hand-sized things.
   double bins = 0;
+  // With `cluttered`: the fraction of the tops that also carry printed packs, cans, bottles and
+  // fruit, as the tables of grasping benches and of kitchens do.
+  double groceries = 0;
 };
 
 // Deterministic for (seed, kind, options) and the catalogue. `textures` may be empty: the

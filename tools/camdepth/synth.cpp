@@ -53,6 +53,8 @@ int synth(const Args& a) {
   if (!(o.shelf_views >= 0 && o.shelf_views <= 1)) throw UsageError("--shelf is a fraction 0..1");
   if (a.has("bins")) o.bins = a.number("bins");
   if (!(o.bins >= 0 && o.bins <= 1)) throw UsageError("--bins is a fraction 0..1");
+  if (a.has("groceries")) o.groceries = a.number("groceries");
+  if (!(o.groceries >= 0 && o.groceries <= 1)) throw UsageError("--groceries is a fraction 0..1");
   if (a.has("room")) {
     o.room = render::parse_room_kind(a.get("room"));
     if (!o.room) throw UsageError("--room is one of " + render::room_kind_names());
@@ -132,6 +134,9 @@ Command synth_command() {
            {"bins", "FRACTION",
             "the fraction of shelving units that are picking bins: cardboard, sheet-metal floors, "
             "crowded with books, packs and cans (with --shelf), 0..1"},
+           {"groceries", "FRACTION",
+            "the fraction of cluttered tops that also carry printed packs, cans, bottles and "
+            "fruit (with --tabletop), 0..1"},
            {"furnished", "FRACTION",
             "the fraction of rooms furnished from Sweet Home 3D's catalogue, 0..1"},
            {"room", "KIND",

@@ -7,7 +7,7 @@
 #                 tabletop (a camera it never saw).
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
 #        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--bins B]
-#        [--hfov MIN,MAX]
+#        [--groceries G] [--hfov MIN,MAX]
 #        [--no-photos] [--scale-range MIN,MAX] [--render-augment P] [--arch FILE]
 #        [--average DECAY] [--validate-every N] [--until STEP] [--focal-normalization F]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
@@ -18,6 +18,7 @@
 # --tabletop T: a fraction T of the furnished rooms' viewpoints look down at cluttered tops;
 # --shelf S: a fraction S of the furnished rooms' viewpoints look into shelf compartments;
 # --bins B: a fraction B of the shelving units are picking bins (cardboard, sheet metal, packed);
+# --groceries G: a fraction G of the cluttered tops also carry packs, cans, bottles and fruit;
 # --hfov MIN,MAX: the rendered cameras' horizontal field of view in degrees (40,100);
 # --no-photos: the furnished rooms get procedural materials instead of photographs (the
 # texture ablation). --scale-range MIN,MAX and --render-augment P: the trainer's camera
@@ -43,7 +44,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-until=() focal=() balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
+until=() focal=() balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -59,6 +60,7 @@ while [[ $# -gt 0 ]]; do
     --tabletop) tabletop=${2:?--tabletop needs a fraction}; shift ;;
     --shelf) shelf=${2:?--shelf needs a fraction}; shift ;;
     --bins) bins=${2:?--bins needs a fraction}; shift ;;
+    --groceries) groceries=${2:?--groceries needs a fraction}; shift ;;
     --hfov) hfov=${2:?--hfov needs MIN,MAX in degrees}; shift ;;
     --scale-range) scale_range=${2:?--scale-range needs MIN,MAX}; shift ;;
     --render-augment) render_augment=${2:?--render-augment needs a probability}; shift ;;
@@ -82,6 +84,7 @@ render="render:?hfov=$hfov&pp=0.12&scenes=1000000&spp=1"
 [[ $tabletop == 0 ]] || render+="&tabletop=$tabletop"
 [[ $shelf == 0 ]] || render+="&shelf=$shelf"
 [[ $bins == 0 ]] || render+="&bins=$bins"
+[[ $groceries == 0 ]] || render+="&groceries=$groceries"
 [[ $photos == 1 ]] || render+="&photos=0"
 validate=(--validate "sun3d-fragment-2=generic:$real/sun3d_xtion?prefix=frag2_"
   --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
