@@ -63,8 +63,8 @@ run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/shipped/final.safetensors)
 if(NOT last_output MATCHES "model: +camdepth-fastdepth-unet \\(version renders-3\\)")
   message(FATAL_ERROR "the shipped-model recipe's model lacks its id or version:\n${last_output}")
 endif()
-# The long run's recipe: two parts (the mix changes after the second of three steps) that
-# make one run of three steps, and a step to stop at that the run has passed is refused.
+# The long run's recipe: three parts (one step of each of its mixes) that make one run of
+# three steps, and a step to stop at that the run has passed is refused.
 run_recipe(long_model.sh ${WORK_DIR}/long)
 run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/long/final.safetensors)
 if(NOT last_output MATCHES "version long-3\\)")
@@ -73,7 +73,7 @@ endif()
 file(STRINGS ${WORK_DIR}/long/renders/log.jsonl steps REGEX "\"loss\"")
 list(LENGTH steps n_steps)
 if(NOT n_steps EQUAL 3)
-  message(FATAL_ERROR "the long run's two parts logged ${n_steps} steps, expected 3")
+  message(FATAL_ERROR "the long run's three parts logged ${n_steps} steps, expected 3")
 endif()
 run(2 ${SOURCE_DIR}/tools/experiments/long_model.sh ${WORK_DIR}/long --tiny --until 2)
 if(NOT last_output MATCHES "at step 3, past --until 2")

@@ -3,23 +3,26 @@
 # it on the model card's synthetic test set: the FastDepth-encoder CAM-Conv U-Net from
 # FastDepth's NYU-trained encoder, on renders only (every real camera held out), 57,000 steps
 # (about 171,000 images) of procedural and furnished rooms with table-top and shelf views; from
-# step 23,000 the shelving units are picking bins. The weights are averaged, and the average is
+# step 23,000 the shelving units are picking bins, and from step 40,700 the cluttered tops carry
+# groceries (packs, cans, bottles, fruit) too. The weights are averaged, and the average is
 # what is validated every 1,000 steps and exported, stored as F16 with its id and version.
 # usage: tools/experiments/long_model.sh RUN_DIR [--until STEP] [--tiny]
 # --until STEP: stop after STEP of the 57,000 (the learning rate still follows all of them); the
 # same RUN_DIR started again without it goes on. A killed run resumes from its last
 # checkpoint. On two cores this takes about ten hours. --tiny is the CI configuration: three
-# steps, the mix changing after the second. The model is RUN_DIR/final.safetensors; training
+# steps, one of each mix. The model is RUN_DIR/final.safetensors; training
 # is in RUN_DIR/renders (its log.jsonl has every step and validation).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 run=${1:?usage: long_model.sh RUN_DIR [--until STEP] [--tiny]}
 shift
 bin=${CAMDEPTH_BIN:-$root/build}
-steps=57000 bins_from=23000 until=0 tiny=()
+steps=57000 until=0 tiny=()
+# Where each mix starts (docs/EXPERIMENTS.md, "The long run"), and what it adds.
+starts=(0 23000 40700) mixes=("" "--bins 1" "--bins 1 --groceries 1")
 while [[ $# -gt 0 ]]; do
   case $1 in
-    --tiny) tiny=(--tiny) steps=3 bins_from=2 ;;
+    --tiny) tiny=(--tiny) steps=3 starts=(0 1 2) ;;
     --until) until=${2:?--until needs a step}; shift ;;
     *) echo "long_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -45,12 +48,15 @@ if ((at > until)); then
   exit 2
 fi
 train=$root/tools/experiments/real_camera_model.sh
-if ((at < bins_from)); then
-  "$train" "$run/renders" "${recipe[@]}" --until $((until < bins_from ? until : bins_from))
-fi
-if ((until > bins_from)); then
-  "$train" "$run/renders" "${recipe[@]}" --bins 1 --until "$until"
-fi
+for i in "${!starts[@]}"; do
+  from=${starts[i]} to=${starts[i + 1]:-$steps}
+  if ((to > until)); then to=$until; fi
+  if ((from < until && at < to)); then
+    # shellcheck disable=SC2086  # a mix is several options
+    "$train" "$run/renders" "${recipe[@]}" ${mixes[i]} --until "$to"
+    at=$to
+  fi
+done
 "$bin/camdepth" model import "$run/renders/model.safetensors" \
   --arch "$root/models/arch/fastdepth-unet.json" --out "$run/final.safetensors" \
   --version "long-$until" --f16
