@@ -201,11 +201,7 @@ class Planner {
   int place(size_t i, const Vec3& position, double yaw, double wall_margin, int host = -1,
             int unit = -1) {
     const Aabb box = box_of(i, position, yaw);
-    if (!inside_room(box, wall_margin)) return -1;
-    for (size_t k = 0; k < placed_.size(); ++k)
-      if (int(k) != host && box.overlaps(placed_[k], 0.005)) return -1;
-    for (size_t k = 0; k < units_.size(); ++k)
-      if (int(k) != unit && box.overlaps(units_[k], 0.005)) return -1;
+    if (!inside_room(box, wall_margin) || !clear_of_pieces(box, 0.005, host, unit)) return -1;
     std::shared_ptr<const Mesh> mesh;
     try {
       mesh = catalog_.mesh(i);
@@ -215,6 +211,16 @@ class Planner {
     scene_.meshes.push_back({mesh, position, yaw, 1.0, int(i), host});
     placed_.push_back(box);
     return int(scene_.meshes.size()) - 1;
+  }
+
+  // Whether `box` is clear, by more than `margin`, of every piece placed but `host` and of every
+  // shelving unit but `unit`.
+  bool clear_of_pieces(const Aabb& box, double margin, int host = -1, int unit = -1) const {
+    for (size_t k = 0; k < placed_.size(); ++k)
+      if (int(k) != host && box.overlaps(placed_[k], margin)) return false;
+    for (size_t k = 0; k < units_.size(); ++k)
+      if (int(k) != unit && box.overlaps(units_[k], margin)) return false;
+    return true;
   }
 
   // A piece with its back against `wall`, centred `at` metres along it (< 0: anywhere).
@@ -419,11 +425,16 @@ class Planner {
     if (!box.within(inside, 0.0005)) return false;
     for (const Aabb& other : taken)
       if (box.overlaps(other, -0.002)) return false;
+    add_shape(shape, material_kind);
+    taken.push_back(box);
+    return true;
+  }
+
+  // Adds `shape` to the scene with a material of its own, drawn of `material_kind`.
+  void add_shape(Shape shape, int material_kind) {
     shape.material = int(scene_.materials.size());
     scene_.materials.push_back(random_material(rng_, material_kind));
     scene_.shapes.push_back(shape);
-    taken.push_back(box);
-    return true;
   }
 
   static Aabb bounds(const Shape& s) {
@@ -593,6 +604,8 @@ class Planner {
     const Top surface{host.position + Vec3{0, top, 0}, host.yaw, p.width / 2 - 0.02,
                       p.depth / 2 - 0.02};
     std::vector<Aabb> taken;
+    // Indexed anew after each thing stands: the surface checks see what stands there.
+    auto tracer = std::make_unique<SceneTracer>(scene_);
     const int items = 3 + pick(rng_, 8);
     for (int k = 0, placed = 0; k < 10 * items && placed < items; ++k) {
       const double lx = uniform(rng_, -surface.half_x, surface.half_x);
@@ -617,7 +630,9 @@ class Planner {
         parts.push_back({ShapeKind::kSphere, {}, {radius, 0, 0}, 0, -1});
         material_kind = 3;
       }
-      placed += add_on_top(parts, spot, material_kind, surface, int(h), taken);
+      if (!add_on_top(parts, spot, material_kind, surface, int(h), *tracer, taken)) continue;
+      ++placed;
+      tracer = std::make_unique<SceneTracer>(scene_);
     }
   }
 
@@ -638,8 +653,8 @@ class Planner {
 
   // The height of the surface under (x, z) near `y` (a top): NaN where there is none within
   // 2 cm, over a sink's basin or a hole, say.
-  double surface_near(double x, double y, double z) const {
-    const Hit below = trace(scene_, {x, y + 0.02, z}, {0, -1, 0});
+  static double surface_near(const SceneTracer& tracer, double x, double y, double z) {
+    const Hit below = tracer.trace({x, y + 0.02, z}, {0, -1, 0});
     if (below.t < 0 || below.t > 0.04) return std::nan("");
     return y + 0.02 - below.t;
   }
@@ -649,39 +664,31 @@ class Planner {
   // and clear of everything placed (but `host`) and of `taken`; each part gets a material of
   // `material_kind`.
   bool add_on_top(std::vector<Shape> parts, const Vec3& spot, int material_kind, const Top& surface,
-                  int host, std::vector<Aabb>& taken) {
-    Aabb box{{1e9, 1e9, 1e9}, {-1e9, -1e9, -1e9}};
+                  int host, const SceneTracer& tracer, std::vector<Aabb>& taken) {
+    Box all{{1e9, 1e9, 1e9}, {-1e9, -1e9, -1e9}};
     for (Shape& part : parts) {
       const double rise = part.kind == ShapeKind::kSphere ? part.half.x : part.half.y;
       part.center = spot + part.center + Vec3{0, rise, 0};
-      const Aabb b = bounds(part);
-      box = {{std::min(box.lo.x, b.lo.x), std::min(box.lo.y, b.lo.y), std::min(box.lo.z, b.lo.z)},
-             {std::max(box.hi.x, b.hi.x), std::max(box.hi.y, b.hi.y), std::max(box.hi.z, b.hi.z)}};
+      const Box b = world_bounds(part);
+      all = enclosing(enclosing(all, b.lo), b.hi);
     }
+    Aabb box{all.lo, all.hi};
     for (const double x : {box.lo.x, box.hi.x})
       for (const double z : {box.lo.z, box.hi.z})
         if (!surface.holds(x, z)) return false;
     // The piece's own surface must carry it: level within 5 mm under its corners and centre.
-    const double base = surface_near(spot.x, spot.y, spot.z);
+    const double base = surface_near(tracer, spot.x, spot.y, spot.z);
     if (std::isnan(base)) return false;
     for (const double x : {box.lo.x, box.hi.x})
       for (const double z : {box.lo.z, box.hi.z})
-        if (!(std::abs(surface_near(x, spot.y, z) - base) <= 0.005)) return false;
+        if (!(std::abs(surface_near(tracer, x, spot.y, z) - base) <= 0.005)) return false;
     const Vec3 rise{0, base - spot.y, 0};
     for (Shape& part : parts) part.center = part.center + rise;
     box = {box.lo + rise, box.hi + rise};
-    if (!inside_room(box, 0)) return false;
-    for (size_t k = 0; k < placed_.size(); ++k)
-      if (int(k) != host && box.overlaps(placed_[k], 0.002)) return false;
-    for (const Aabb& other : units_)
-      if (box.overlaps(other, 0.002)) return false;
+    if (!inside_room(box, 0) || !clear_of_pieces(box, 0.002, host)) return false;
     for (const Aabb& other : taken)
       if (box.overlaps(other, -0.002)) return false;
-    for (Shape& part : parts) {
-      part.material = int(scene_.materials.size());
-      scene_.materials.push_back(random_material(rng_, material_kind));
-      scene_.shapes.push_back(part);
-    }
+    for (const Shape& part : parts) add_shape(part, material_kind);
     taken.push_back(box);
     return true;
   }

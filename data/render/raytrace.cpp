@@ -310,6 +310,15 @@ Hit trace(const Scene& s, const Vec3& o, const Vec3& d) {
   return nearest_hit(s, PieceIndex(s), o, d);
 }
 
+struct SceneTracer::Index : PieceIndex {
+  using PieceIndex::PieceIndex;
+};
+SceneTracer::SceneTracer(const Scene& s) : scene_(s), index_(std::make_unique<const Index>(s)) {}
+SceneTracer::~SceneTracer() = default;
+Hit SceneTracer::trace(const Vec3& o, const Vec3& d) const {
+  return nearest_hit(scene_, *index_, o, d);
+}
+
 bool inside_room(const Scene& s, const Vec3& p, double m) {
   for (const Box& b : s.room)
     if (p.x > b.lo.x + m && p.x < b.hi.x - m && p.y > b.lo.y + m && p.y < b.hi.y - m &&

@@ -1,6 +1,7 @@
 #pragma once
 // Ray casting against a Scene, shading, and rendering of perspective and panoramic views.
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 
 #include "data/render/scene.h"
@@ -19,6 +20,19 @@ struct Hit {
 };
 
 Hit trace(const Scene& s, const Vec3& origin, const Vec3& dir);
+// trace() for many rays into one scene: the scene's pieces are indexed once, not for each ray.
+// The scene must not change while the tracer is in use.
+class SceneTracer {
+ public:
+  explicit SceneTracer(const Scene& s);
+  ~SceneTracer();
+  Hit trace(const Vec3& origin, const Vec3& dir) const;
+
+ private:
+  struct Index;
+  const Scene& scene_;
+  std::unique_ptr<const Index> index_;
+};
 bool inside_room(const Scene& s, const Vec3& p, double margin);
 bool inside_any_shape(const Scene& s, const Vec3& p, double margin);
 // Linear RGB radiance of the sky (what a ray that hits nothing sees) along `dir`.
