@@ -76,16 +76,29 @@ struct Client::Impl {
     return c;
   }
 
-  // Retries a 503 (after Retry-After or the backoff) and a failed connection.
+  // A read that failed before the read timeout: the server closed the connection before the
+  // answer's end, as a daemon killed while writing one does (behind a load balancer too, which
+  // has relayed the headers and cannot resend the request). A read that timed out is not asked
+  // again: the server is slow, and another request would only add to its load.
+  bool answer_was_cut(httplib::Error e, std::chrono::steady_clock::duration took) const {
+    return e == httplib::Error::Read &&
+           std::chrono::duration<double>(took).count() < 0.9 * options.timeout_s;
+  }
+
+  // Retries a 503 (after Retry-After or the backoff), a failed connection and an answer cut
+  // off: only for requests without side effects, which every request of this client is.
   template <class Send>
   Status with_retries(const Send& send, httplib::Response* out) const {
     double backoff = options.backoff_s;
     for (int attempt = 0;; ++attempt) {
       httplib::Client c = connect();
+      const auto start = std::chrono::steady_clock::now();
       httplib::Result r = send(c);
       const bool last = attempt >= options.retries;
       if (!r) {
-        if (last || r.error() != httplib::Error::Connection) return transport_failure(r.error());
+        const bool retried = r.error() == httplib::Error::Connection ||
+                             answer_was_cut(r.error(), std::chrono::steady_clock::now() - start);
+        if (last || !retried) return transport_failure(r.error());
       } else if (r->status != 503 || last) {
         *out = *r;
         return from_response(*r);

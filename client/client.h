@@ -37,7 +37,7 @@ struct ClientOptions {
   std::string ca_file;  // HTTPS: the CA certificates to trust (PEM); empty: the system's
   double connect_timeout_s = 5;
   double timeout_s = 120;   // reading and writing one request
-  int retries = 4;          // extra attempts after 503 or a failed connection
+  int retries = 4;          // extra attempts after 503, a failed connection or an answer cut off
   double backoff_s = 0.25;  // doubled after each attempt, or the server's Retry-After
 };
 

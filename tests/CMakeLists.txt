@@ -90,7 +90,7 @@ set_tests_properties(shipped_model PROPERTIES TIMEOUT 600)
 # one kernel cache, so that only the first builds the OpenCL programs.
 add_executable(test_server test_server.cpp)
 target_link_libraries(test_server PRIVATE camdepth_client camdepth_engine camdepth_io
-                      GTest::gtest_main)
+                      camdepth_httplib GTest::gtest_main)
 target_compile_definitions(test_server PRIVATE CAMDEPTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            CAMDEPTH_SHIPPED_MODEL="${CAMDEPTH_SHIPPED_MODEL}"
                            CAMDEPTH_SHIPPED_MODEL_ID="${CAMDEPTH_SHIPPED_MODEL_ID}"

@@ -3,10 +3,12 @@
 // clients with different images and intrinsics; errors as Status.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <httplib.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -283,6 +285,54 @@ TEST(Client, RetriesA503UntilTheQueueHasRoom) {
   EXPECT_NE(std::count(without.begin(), without.end(), 503), 0);
   EXPECT_EQ(std::count(with.begin(), with.end(), 200), 12);
   EXPECT_EQ(daemon.stop(), 0) << daemon.log();
+}
+
+// What a daemon killed while writing an answer leaves: the headers and part of the body.
+TEST(Client, RetriesAnAnswerCutOffBeforeItsEnd) {
+  const std::string body = "{\"model\": \"" + std::string(4000, 'm') + "\"}";
+  std::atomic<int> answers{0}, cuts_left{0};
+  httplib::Server server;
+  server.Get("/v1/model", [&](const httplib::Request&, httplib::Response& res) {
+    ++answers;
+    const bool cut = cuts_left-- > 0;
+    res.set_content_provider(
+        body.size(), "application/json", [&, cut](size_t offset, size_t, httplib::DataSink& sink) {
+          if (cut) {
+            sink.write(body.data(), body.size() / 2);
+            return false;  // httplib closes the connection with the answer half sent
+          }
+          sink.write(body.data() + offset, body.size() - offset);
+          return true;
+        });
+  });
+  const int port = server.bind_to_any_port("127.0.0.1");
+  ASSERT_GT(port, 0);
+  std::thread serving([&] { server.listen_after_bind(); });
+  auto fetch = [&](int retries, int cuts, std::string* text) {
+    cuts_left = cuts;
+    answers = 0;
+    ClientOptions o;
+    o.url = "http://127.0.0.1:" + std::to_string(port);
+    o.retries = retries;
+    o.backoff_s = 0.01;
+    std::unique_ptr<Client> c;
+    EXPECT_TRUE(Client::Create(o, &c).ok());
+    return c->model(text);
+  };
+  std::string text;
+  Status s = fetch(0, 1, &text);
+  EXPECT_EQ(s.http_status, 0) << s.message();
+  EXPECT_EQ(answers, 1);
+  EXPECT_TRUE(text.empty());
+  s = fetch(2, 2, &text);
+  EXPECT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(answers, 3);
+  EXPECT_EQ(text, body);
+  s = fetch(2, 3, &text);  // out of retries: the cut answer is an error, never half a body
+  EXPECT_EQ(s.http_status, 0);
+  EXPECT_EQ(answers, 3);
+  server.stop();
+  serving.join();
 }
 
 TEST(Client, NoServerIsATransportFailureAndABadUrlIsRefused) {

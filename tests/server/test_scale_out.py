@@ -1,7 +1,9 @@
 """Scale-out behind a real load balancer: two camdepthd in the upstream pool of
 deploy/nginx/camdepth.conf, run by Debian's nginx on loopback; requests go through nginx while one
-daemon is killed mid-run, and every request still gets the answer a daemon gives directly.
+daemon is killed mid-run, and every request still gets the answer a daemon gives directly (an
+answer the killed daemon was writing is cut off; the client asks again, as camdepth::Client does).
 Also checks deploy/kubernetes/camdepth.yaml against the daemon's endpoints, port and limits."""
+import http.client
 import json
 import os
 import re
@@ -78,6 +80,29 @@ class Nginx:
         return code
 
 
+def predict_answer(port, body, headers):
+    """POST /v1/predict to port, as the shipped client sends it: (status, headers, data, cuts),
+    where cuts counts the answers that came with their headers and stopped before their end
+    and were asked again. A daemon killed while writing an answer leaves nginx half of it;
+    nginx has relayed the headers and cannot send the request elsewhere, so the client does
+    (camdepth::Client retries such an answer; a prediction has no side effects)."""
+    cuts = 0
+    while True:
+        c = http.client.HTTPConnection("127.0.0.1", port, timeout=120)
+        try:
+            c.request("POST", "/v1/predict", body=body, headers=headers)
+            r = c.getresponse()
+            h = {k.lower(): v for k, v in r.getheaders()}
+            try:
+                return r.status, h, r.read(), cuts
+            except http.client.IncompleteRead:
+                if cuts > 0:
+                    raise
+                cuts += 1
+        finally:
+            c.close()
+
+
 def predict_body(seed):
     return multipart({"f": 150, "cx": 80, "cy": 60, "outputs": "inverse_depth", "format": "png"},
                      png_rgb(160, 120, seed=seed))
@@ -115,7 +140,7 @@ class FailOver(unittest.TestCase):
                 self.assertEqual(s, 200, data)
                 expected[seed] = json.loads(data)["outputs"]["inverse_depth"]["data"]
 
-            answers, lock, done = [], threading.Lock(), threading.Event()
+            answers, cuts, lock, done = [], [], threading.Lock(), threading.Event()
             next_index = iter(range(REQUESTS))
 
             def client():
@@ -127,12 +152,13 @@ class FailOver(unittest.TestCase):
                     seed = seeds[i % len(seeds)]
                     body, ctype = predict_body(seed)
                     try:
-                        s, h, data = request(port, "POST", "/v1/predict", body,
-                                             {"Content-Type": ctype, "X-Request-Id": f"r{i}"})
-                    except OSError as e:
-                        s, h, data = 0, {}, str(e).encode()
+                        s, h, data, cut = predict_answer(
+                            port, body, {"Content-Type": ctype, "X-Request-Id": f"r{i}"})
+                    except (OSError, http.client.HTTPException) as e:
+                        s, h, data, cut = 0, {}, repr(e).encode(), 0
                     with lock:
                         answers.append((i, seed, s, h, data))
+                        cuts.append(cut)
                         if len(answers) >= KILL_AFTER:
                             done.set()
 
@@ -147,6 +173,9 @@ class FailOver(unittest.TestCase):
             b.log.close()
 
             self.assertEqual(len(answers), REQUESTS)
+            # Only answers the killed daemon was writing at the kill can be cut: one at a time
+            # per connection nginx holds to it, at most one per client. The rest nginx sent on.
+            self.assertLessEqual(sum(cuts), CLIENTS)
             for i, seed, s, h, data in answers:
                 self.assertEqual(s, 200, f"request {i}: {data[:300]!r}\n{lb.error_log()[-2000:]}")
                 CONTRACT.check("POST", "/v1/predict", s, h, data)
