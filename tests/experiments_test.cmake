@@ -58,17 +58,12 @@ if(NOT EXISTS ${shared}/pretrained/fastdepth_nyu.safetensors OR NOT EXISTS ${sha
   message(STATUS "skipped the real-camera experiments: no ${shared}/pretrained or data/real")
   return()
 endif()
-run_recipe(shipped_model.sh ${WORK_DIR}/shipped)
-run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/shipped/final.safetensors)
-if(NOT last_output MATCHES "model: +camdepth-fastdepth-unet \\(version renders-3\\)")
-  message(FATAL_ERROR "the shipped-model recipe's model lacks its id or version:\n${last_output}")
-endif()
-# The long run's recipe: three parts (one step of each of its mixes) that make one run of
-# three steps, and a step to stop at that the run has passed is refused.
-run_recipe(long_model.sh ${WORK_DIR}/long)
+# The shipped model's recipe is the long run's: three parts (one step of each of its mixes)
+# that make one run of three steps, and a step to stop at that the run has passed is refused.
+run_recipe(shipped_model.sh ${WORK_DIR}/long)
 run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/long/final.safetensors)
-if(NOT last_output MATCHES "version long-3\\)")
-  message(FATAL_ERROR "the long run's model lacks its version:\n${last_output}")
+if(NOT last_output MATCHES "model: +camdepth-fastdepth-unet \\(version long-3\\)")
+  message(FATAL_ERROR "the shipped-model recipe's model lacks its id or version:\n${last_output}")
 endif()
 file(STRINGS ${WORK_DIR}/long/renders/log.jsonl steps REGEX "\"loss\"")
 list(LENGTH steps n_steps)
