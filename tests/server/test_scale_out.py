@@ -86,21 +86,10 @@ def predict_answer(port, body, headers):
     and were asked again. A daemon killed while writing an answer leaves nginx half of it;
     nginx has relayed the headers and cannot send the request elsewhere, so the client does
     (camdepth::Client retries such an answer; a prediction has no side effects)."""
-    cuts = 0
-    while True:
-        c = http.client.HTTPConnection("127.0.0.1", port, timeout=120)
-        try:
-            c.request("POST", "/v1/predict", body=body, headers=headers)
-            r = c.getresponse()
-            h = {k.lower(): v for k, v in r.getheaders()}
-            try:
-                return r.status, h, r.read(), cuts
-            except http.client.IncompleteRead:
-                if cuts > 0:
-                    raise
-                cuts += 1
-        finally:
-            c.close()
+    try:
+        return (*request(port, "POST", "/v1/predict", body, headers), 0)
+    except http.client.IncompleteRead:
+        return (*request(port, "POST", "/v1/predict", body, headers), 1)
 
 
 def predict_body(seed):
