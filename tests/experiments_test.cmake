@@ -102,6 +102,24 @@ run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/focal200/model.safetensors)
 if(NOT last_output MATCHES "\"focal_normalization\": 200")
   message(FATAL_ERROR "real_camera_model.sh --focal-normalization did not reach the model:\n${last_output}")
 endif()
+# A fine-tune: a trained model (here under an id of its own) taught the canonical camera; its
+# id and weights carry over, and a focal length of zero is refused.
+run(0 ${BIN_DIR}/camdepth model import ${WORK_DIR}/real/model.safetensors
+    --arch ${SOURCE_DIR}/models/arch/fastdepth-unet.json --id finetune-source
+    --out ${WORK_DIR}/finetune-source.safetensors)
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune --tiny
+    --renders-only --init-model ${WORK_DIR}/finetune-source.safetensors --focal-normalization 200
+    --lr 1e-4)
+run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/finetune/model.safetensors)
+if(NOT last_output MATCHES "model: +finetune-source \\(version step-3\\)"
+   OR NOT last_output MATCHES "\"focal_normalization\": 200")
+  message(FATAL_ERROR "the fine-tune did not start from --init-model with --focal-normalization:\n${last_output}")
+endif()
+run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-zero --tiny
+    --renders-only --init-model ${WORK_DIR}/finetune-source.safetensors --focal-normalization 0)
+if(NOT last_output MATCHES "focal-normalization is a focal length")
+  message(FATAL_ERROR "a focal normalization of 0 was not refused:\n${last_output}")
+endif()
 # Kept in the repository and restored on a fresh machine, the run resumes at its last step.
 set(keep ${SOURCE_DIR}/tools/experiments/keep_run.py)
 run(0 ${keep} save ${WORK_DIR}/real-average ${WORK_DIR}/kept)

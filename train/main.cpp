@@ -60,15 +60,18 @@ int run(const Args& a) {
       throw Error(ErrorKind::kInvalidModel, a.get("arch") + ": " + e.what());
     }
     if (a.flag("no-camconv")) arch.camconv = false;
-    if (a.has("focal-normalization")) {
-      const std::string f = a.get("focal-normalization");
-      if (f == "none")
-        arch.focal_normalization.reset();
-      else
-        arch.focal_normalization = float(a.number("focal-normalization"));
-    }
     model = Model::random(arch, a.has("seed") ? uint64_t(a.integer("seed", 0, 1 << 30)) : 1);
     model.id = arch.name;
+  }
+  // On --init-model too: the output convention holds no weight, so a trained network can be
+  // taught the canonical camera while keeping everything it learnt.
+  if (a.has("focal-normalization")) {
+    if (a.get("focal-normalization") == "none")
+      model.arch.focal_normalization.reset();
+    else if (const double f = a.number("focal-normalization"); f > 0)
+      model.arch.focal_normalization = float(f);
+    else
+      throw UsageError("--focal-normalization is a focal length in px (> 0) or none");
   }
   if (a.has("init-encoder")) load_encoder(model, a.get("init-encoder"));
 
@@ -188,7 +191,8 @@ cli::Program train_program() {
       {"no-mirror", "", "no horizontal flips"},
       {"focal-normalization", "F|none",
        "the focal length f_n the network's output is relative "
-       "to; none predicts metric inverse depth (the architecture's)"},
+       "to, on a fresh model or one from --init-model; none predicts metric inverse depth "
+       "(the architecture's)"},
       {"no-camconv", "", "the U-Net without CAM-Convs (the paper's ablation)"},
       {"fresh", "", "start over even where RUN_DIR has a checkpoint"},
       {"average", "DECAY",
