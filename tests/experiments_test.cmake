@@ -136,6 +136,11 @@ run(2 ${keep} save ${WORK_DIR}/kept ${WORK_DIR}/kept-again)
 run(2 ${keep} save ${WORK_DIR}/no-such-run ${WORK_DIR}/kept-again)
 run(0 ${BIN_DIR}/camdepth model import ${shared}/pretrained/fastdepth_nyu.safetensors
     --arch ${SOURCE_DIR}/models/arch/fastdepth.json --out ${WORK_DIR}/fastdepth-nyu.safetensors)
+run(2 ${BIN_DIR}/camdepth model import ${shared}/pretrained/fastdepth_nyu.safetensors
+    --out ${WORK_DIR}/no-arch.safetensors)
+if(NOT last_output MATCHES "has no architecture of its own")
+  message(FATAL_ERROR "weights without an architecture were imported:\n${last_output}")
+endif()
 run(0 ${SOURCE_DIR}/tools/experiments/real_cameras.sh ${WORK_DIR}/table ${WORK_DIR}/real/model.safetensors
     ${WORK_DIR}/fastdepth-nyu.safetensors --tiny)
 file(STRINGS ${WORK_DIR}/table/real_cameras.md rows ENCODING UTF-8 REGEX "^\\| [a-z0-9-]+ \\| 2 \\|")

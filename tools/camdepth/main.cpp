@@ -109,11 +109,26 @@ int model_init(const Args& a) {
 }
 
 // Weights from elsewhere (FastDepth, with the names models/arch/fastdepth.json gives its
-// layers) wrapped with an architecture into a camdepth model file.
+// layers) wrapped with an architecture into a camdepth model file. Without --arch the file
+// must be a camdepth model (a training run's, say) and keeps its own architecture, which is
+// how a run's float32 model becomes a shipped F16 file with its version.
 int model_import(const Args& a) {
   const std::string in = a.positional[0];
-  const Architecture arch = Architecture::from_json(read_json_file(a.need("arch")));
-  Model m = Model::with_weights(arch, read_safetensors(in).tensors, in);
+  SafetensorsFile file = read_safetensors(in);
+  Architecture arch;
+  if (a.has("arch")) {
+    arch = Architecture::from_json(read_json_file(a.get("arch")));
+  } else if (const auto own = file.metadata.find("architecture"); own != file.metadata.end()) {
+    try {
+      arch = Architecture::from_json(nlohmann::json::parse(own->second));
+    } catch (const nlohmann::json::exception& e) {
+      fail(ErrorKind::kInvalidModel, in + ": its architecture is not valid JSON: " + e.what());
+    }
+  } else {
+    throw UsageError(in +
+                     " has no architecture of its own (not a camdepth model file): give --arch");
+  }
+  Model m = Model::with_weights(arch, std::move(file.tensors), in);
   m.id = a.get("id", arch.name);
   m.version = a.get("version", "imported");
   m.save(a.need("out"), a.flag("f16"));
@@ -170,7 +185,8 @@ Command model_command() {
                  "The weights' names are those the architecture gives its layers; a weight that "
                  "is missing or of the wrong shape is named in the error (exit code 3).",
                  {{"WEIGHTS.safetensors", "the weights"}},
-                 {{"arch", "ARCH.json", "the architecture", true},
+                 {{"arch", "ARCH.json",
+                   "the architecture (the file's own, where it is a camdepth model file)"},
                   {"out", "M.safetensors", "the model file to write", true},
                   {"id", "ID", "the model's id (the architecture's name)"},
                   {"version", "V", "the model's version (imported)"},
