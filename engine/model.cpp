@@ -28,8 +28,9 @@ bool is_bn_param(const std::string& name) {
 
 }  // namespace
 
-Model Model::load(const std::string& path) {
-  SafetensorsFile file = read_safetensors(path);
+Model Model::load(const std::string& path) { return from_file(read_safetensors(path), path); }
+
+Model Model::from_file(SafetensorsFile file, const std::string& path) {
   auto bad = [&](const std::string& what) { fail(ErrorKind::kInvalidModel, path + ": " + what); };
   const auto arch_it = file.metadata.find("architecture");
   if (arch_it == file.metadata.end()) bad("no 'architecture' in __metadata__");

@@ -25,6 +25,8 @@ struct Model {
   std::map<std::string, StoredTensor> tensors;
 
   static Model load(const std::string& path);  // validates; throws kInvalidModel naming the tensor
+  // load() of a file already read: its architecture from the metadata, its weights checked.
+  static Model from_file(SafetensorsFile file, const std::string& path);
   // Weights named as the architecture names them, checked as load() checks a file's (every
   // tensor present with its shape, none unused); path names them in errors.
   static Model with_weights(const Architecture& arch, std::map<std::string, StoredTensor> tensors,

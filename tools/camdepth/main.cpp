@@ -115,24 +115,17 @@ int model_init(const Args& a) {
 int model_import(const Args& a) {
   const std::string in = a.positional[0];
   SafetensorsFile file = read_safetensors(in);
-  Architecture arch;
-  if (a.has("arch")) {
-    arch = Architecture::from_json(read_json_file(a.get("arch")));
-  } else if (const auto own = file.metadata.find("architecture"); own != file.metadata.end()) {
-    try {
-      arch = Architecture::from_json(nlohmann::json::parse(own->second));
-    } catch (const nlohmann::json::exception& e) {
-      fail(ErrorKind::kInvalidModel, in + ": its architecture is not valid JSON: " + e.what());
-    }
-  } else {
+  if (!a.has("arch") && !file.metadata.count("architecture"))
     throw UsageError(in +
                      " has no architecture of its own (not a camdepth model file): give --arch");
-  }
-  Model m = Model::with_weights(arch, std::move(file.tensors), in);
-  m.id = a.get("id", arch.name);
+  Model m = a.has("arch")
+                ? Model::with_weights(Architecture::from_json(read_json_file(a.get("arch"))),
+                                      std::move(file.tensors), in)
+                : Model::from_file(std::move(file), in);
+  m.id = a.get("id", m.arch.name);
   m.version = a.get("version", "imported");
   m.save(a.need("out"), a.flag("f16"));
-  std::cout << "wrote " << a.need("out") << ": " << m.id << " (" << arch.name << "), "
+  std::cout << "wrote " << a.need("out") << ": " << m.id << " (" << m.arch.name << "), "
             << m.parameter_count() << " parameters from " << in << "\n";
   return 0;
 }

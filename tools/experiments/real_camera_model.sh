@@ -80,9 +80,9 @@ while [[ $# -gt 0 ]]; do
   shift
 done
 if [[ $tiny == 1 ]]; then steps=3 every=2; fi
-start=(--arch "$arch" --init-encoder "$encoder" "${balance[@]}")
-if [[ -n $init_model ]]; then start=(--init-model "$init_model") encoder=$init_model; fi
-for f in "$encoder" "$real/sun3d_xtion" "$real/realsense_f200_apc"; do
+start=(--arch "$arch" --init-encoder "$encoder" "${balance[@]}") starting_weights=$encoder
+if [[ -n $init_model ]]; then start=(--init-model "$init_model") starting_weights=$init_model; fi
+for f in "$starting_weights" "$real/sun3d_xtion" "$real/realsense_f200_apc"; do
   [[ -e $f ]] || { echo "real_camera_model.sh: $f is missing" >&2; exit 2; }
 done
 render="render:?hfov=$hfov&pp=0.12&scenes=1000000&spp=1"
