@@ -120,6 +120,14 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-
 if(NOT last_output MATCHES "focal-normalization is a focal length")
   message(FATAL_ERROR "a focal normalization of 0 was not refused:\n${last_output}")
 endif()
+# --depth-loss reaches the trainer: a fine-tune with the log term runs, an unknown term stops it.
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-log --tiny
+    --renders-only --init-model ${WORK_DIR}/finetune-source.safetensors --depth-loss log --lr 1e-4)
+run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-cubic --tiny
+    --renders-only --init-model ${WORK_DIR}/finetune-source.safetensors --depth-loss cubic)
+if(NOT last_output MATCHES "--depth-loss is inverse or log")
+  message(FATAL_ERROR "an unknown --depth-loss was not refused:\n${last_output}")
+endif()
 # Kept in the repository and restored on a fresh machine, the run resumes at its last step.
 set(keep ${SOURCE_DIR}/tools/experiments/keep_run.py)
 run(0 ${keep} save ${WORK_DIR}/real-average ${WORK_DIR}/kept)

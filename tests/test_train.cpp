@@ -192,6 +192,39 @@ TEST(Losses, GradientTermIsScaleInvariant) {
         1e-5);
 }
 
+// Every head predicts 1.2 times the true inverse depth of two views, one at 0.5 m and one at
+// 3 m: the log term is the same relative error at both distances, the paper's term is not.
+TEST(Losses, LogDepthTermIsTheRelativeErrorAtEveryDistance) {
+  const Model m = Model::random(load_arch("small"), 5);
+  const Graph g = build_graph(m.arch, 2, 64, 96);
+  train::TorchNet net(m);
+  torch::NoGradGuard no_grad;
+  const std::vector<Intrinsics> k(2, Intrinsics{60, 60, 48, 32});
+  std::vector<torch::Tensor> outputs =
+      net.forward(g, torch::zeros({2, 64, 96, 3}, torch::kUInt8), k);
+  const torch::Tensor depth = torch::cat({torch::full({1, 1, 64, 96}, 0.5f),
+                                          torch::full({1, 1, 64, 96}, 3.0f)});
+  double level_weights = 0;
+  for (int level = 1; level <= m.arch.levels(); ++level) {
+    for (size_t t = 0; t < g.tensors.size(); ++t) {
+      if (g.tensors[t].name != "decoder.level" + std::to_string(level) + ".head") continue;
+      torch::Tensor raw = outputs[t].clone();
+      const torch::Tensor xi = torch::cat({torch::full({1, 1}, 1.2 * 2), torch::full({1, 1}, 1.2 / 3)})
+                                   .view({2, 1, 1, 1})
+                                   .expand({2, 1, raw.size(2), raw.size(3)});
+      raw.narrow(1, 0, 1).copy_(torch::log(torch::expm1(xi)));  // softplus^-1
+      outputs[t] = raw;
+    }
+    level_weights += std::pow(0.6, level);
+  }
+  train::LossWeights w;
+  const double inverse = train::compute_loss(g, outputs, depth, k, w).depth;
+  w.depth_loss = train::DepthLoss::kLog;
+  const double log_term = train::compute_loss(g, outputs, depth, k, w).depth;
+  EXPECT_NEAR(log_term / level_weights, std::log(1.2), 1e-4);
+  EXPECT_NEAR(inverse / level_weights, 0.2 * (2 + 1.0 / 3) / 2, 1e-4);
+}
+
 class TrainRun : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -262,6 +295,16 @@ TEST_F(TrainRun, LossFallsAndTheExportedModelMatchesTheEngine) {
     ++lines;
   }
   EXPECT_EQ(lines, 40);
+}
+
+TEST_F(TrainRun, LogDepthLossNeedsAPositiveInverseDepth) {
+  auto src = sources();
+  Architecture linear = load_arch("small");
+  linear.inverse_depth_softplus = false;
+  train::TrainOptions o = options(dir_, 2);
+  o.loss.depth_loss = train::DepthLoss::kLog;
+  EXPECT_THROW(train::train(Model::random(linear, 1), src, o), Error);
+  EXPECT_FALSE(fs::exists(dir_ / "log.jsonl")) << "refused before it trained";
 }
 
 TEST_F(TrainRun, BatchPixelsGiveSmallSizesLargerBatches) {

@@ -102,7 +102,10 @@ LossTerms compute_loss(const Graph& g, const std::vector<torch::Tensor>& outputs
     torch::Tensor xi = raw.narrow(1, 0, 1);
     if (a.inverse_depth_softplus) xi = F::softplus(xi, F::SoftplusFuncOptions().threshold(20));
     const torch::Tensor err = (xi - xi_t).abs();
-    const torch::Tensor l_d = masked_mean(err, valid);
+    const torch::Tensor l_d =
+        w.depth_loss == DepthLoss::kLog
+            ? masked_mean((xi.clamp_min(1e-6).log() - xi_t.clamp_min(1e-6).log()).abs(), valid)
+            : masked_mean(err, valid);
 
     torch::Tensor l_g = torch::zeros({});
     for (int h : {1, 2, 4, 8, 16}) {

@@ -12,8 +12,14 @@
 
 namespace camdepth::train {
 
+// The depth term: the paper's L1 on inverse depth weighs a relative error at 0.5 m 36 times one
+// at 3 m (d xi = xi d log xi), so close views decide the scale of everything that looks like
+// them; L1 on log inverse depth is the relative error at every distance (what abs.rel scores).
+enum class DepthLoss { kInverse, kLog };
+
 struct LossWeights {
   double depth = 150, gradient = 100, confidence = 50, normals = 25;  // the paper's values
+  DepthLoss depth_loss = DepthLoss::kInverse;
   double level_decay = 0.6;     // level i (1/2^i resolution) is weighted decay^i
   double confidence_scale = 1;  // target exp(-scale * |xi - xi_gt|); the authors' code used 10
 };

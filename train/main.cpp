@@ -100,6 +100,15 @@ int run(const Args& a) {
                     &o.loss.confidence, &o.loss.normals) != 4)
       throw UsageError("--loss-weights takes D,G,C,N");
   }
+  if (a.has("depth-loss")) {
+    const std::string v = a.get("depth-loss");
+    if (v == "inverse")
+      o.loss.depth_loss = DepthLoss::kInverse;
+    else if (v == "log")
+      o.loss.depth_loss = DepthLoss::kLog;
+    else
+      throw UsageError("--depth-loss is inverse or log");
+  }
   if (a.has("level-decay")) o.loss.level_decay = a.number("level-decay");
   if (a.has("confidence-scale")) o.loss.confidence_scale = a.number("confidence-scale");
   if (a.has("scale-range")) std::tie(o.min_scale, o.max_scale) = pair_of(a, "scale-range");
@@ -182,6 +191,9 @@ cli::Program train_program() {
       {"loss-weights", "D,G,C,N",
        "the weights of depth, gradient, confidence and normals (150,100,"
        "50,25, the paper's)"},
+      {"depth-loss", "inverse|log",
+       "the depth term: L1 on inverse depth (inverse, the paper's) or on its log, the "
+       "relative error at every distance (log)"},
       {"level-decay", "F", "level i of the multi-scale loss is weighted F^i (0.6)"},
       {"confidence-scale", "F", "the confidence target is exp(-F |xi - xi_gt|) (1)"},
       {"scale-range", "MIN,MAX",
