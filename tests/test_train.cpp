@@ -202,16 +202,17 @@ TEST(Losses, LogDepthTermIsTheRelativeErrorAtEveryDistance) {
   const std::vector<Intrinsics> k(2, Intrinsics{60, 60, 48, 32});
   std::vector<torch::Tensor> outputs =
       net.forward(g, torch::zeros({2, 64, 96, 3}, torch::kUInt8), k);
-  const torch::Tensor depth = torch::cat({torch::full({1, 1, 64, 96}, 0.5f),
-                                          torch::full({1, 1, 64, 96}, 3.0f)});
+  const torch::Tensor depth =
+      torch::cat({torch::full({1, 1, 64, 96}, 0.5f), torch::full({1, 1, 64, 96}, 3.0f)});
   double level_weights = 0;
   for (int level = 1; level <= m.arch.levels(); ++level) {
     for (size_t t = 0; t < g.tensors.size(); ++t) {
       if (g.tensors[t].name != "decoder.level" + std::to_string(level) + ".head") continue;
       torch::Tensor raw = outputs[t].clone();
-      const torch::Tensor xi = torch::cat({torch::full({1, 1}, 1.2 * 2), torch::full({1, 1}, 1.2 / 3)})
-                                   .view({2, 1, 1, 1})
-                                   .expand({2, 1, raw.size(2), raw.size(3)});
+      const torch::Tensor xi =
+          torch::cat({torch::full({1, 1}, 1.2 * 2), torch::full({1, 1}, 1.2 / 3)})
+              .view({2, 1, 1, 1})
+              .expand({2, 1, raw.size(2), raw.size(3)});
       raw.narrow(1, 0, 1).copy_(torch::log(torch::expm1(xi)));  // softplus^-1
       outputs[t] = raw;
     }

@@ -184,9 +184,9 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
          "camdepth-train trains CAM-Conv U-Nets; '" + initial.arch.name +
              "' predicts depth only (use its encoder with --init-encoder instead)");
   if (o.loss.depth_loss == DepthLoss::kLog && !initial.arch.inverse_depth_softplus)
-    fail(ErrorKind::kInvalidArgument,
-         "--depth-loss log needs a positive inverse depth: '" + initial.arch.name +
-             "' has no \"inverse_depth_activation\": \"softplus\"");
+    fail(ErrorKind::kInvalidArgument, "--depth-loss log needs a positive inverse depth: '" +
+                                          initial.arch.name +
+                                          "' has no \"inverse_depth_activation\": \"softplus\"");
   if (o.batch <= 0 || o.steps <= 0)
     fail(ErrorKind::kInvalidArgument, "batch and steps must be > 0");
   if (o.until < 0 || o.until > o.steps)
