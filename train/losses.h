@@ -12,7 +12,7 @@
 
 namespace camdepth::train {
 
-// The depth term: the paper's L1 on inverse depth weighs a relative error at 0.5 m 36 times one
+// The depth term: the paper's L1 on inverse depth weighs a relative error at 0.5 m 6 times one
 // at 3 m (d xi = xi d log xi), so close views decide the scale of everything that looks like
 // them; L1 on log inverse depth is the relative error at every distance (what abs.rel scores).
 enum class DepthLoss { kInverse, kLog };
