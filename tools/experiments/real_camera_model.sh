@@ -10,7 +10,8 @@
 #        [--groceries G] [--hfov MIN,MAX]
 #        [--no-photos] [--scale-range MIN,MAX] [--render-augment P] [--arch FILE]
 #        [--average DECAY] [--validate-every N] [--until STEP] [--focal-normalization F]
-#        [--init-model MODEL] [--lr LR] [--depth-loss inverse|log]
+#        [--init-model MODEL] [--lr LR] [--schedule cosine|constant|step]
+#        [--depth-loss inverse|log]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
@@ -33,6 +34,7 @@
 # (camdepth-train --focal-normalization; none, the architecture's, by default).
 # --init-model MODEL: start from a trained model's weights and architecture (a fine-tune)
 # instead of the pretrained encoder and a fresh decoder. --lr LR: the peak learning rate (2e-4).
+# --schedule: how the learning rate follows its warm-up (cosine to zero by default).
 # --depth-loss log: the depth term is L1 on log inverse depth, the relative error at every
 # distance, instead of the paper's L1 on inverse depth (camdepth-train --depth-loss).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
@@ -49,7 +51,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-until=() focal=() depth_loss=() init_model="" lr=2e-4 balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
+until=() focal=() depth_loss=() init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -76,6 +78,7 @@ while [[ $# -gt 0 ]]; do
     --focal-normalization) focal=(--focal-normalization "${2:?--focal-normalization needs F}"); shift ;;
     --init-model) init_model=${2:?--init-model needs a model file}; shift ;;
     --lr) lr=${2:?--lr needs a learning rate}; shift ;;
+    --schedule) schedule=${2:?--schedule needs cosine, constant or step}; shift ;;
     --depth-loss) depth_loss=(--depth-loss "${2:?--depth-loss needs inverse or log}"); shift ;;
     --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
@@ -106,6 +109,6 @@ if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
 "$bin/camdepth-train" "${start[@]}" "${focal[@]}" "${depth_loss[@]}" \
   --data "$render" --data "$render" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
-  --scale-range "$scale_range" --render-augment "$render_augment" --lr "$lr" --warmup 200 --schedule cosine \
+  --scale-range "$scale_range" --render-augment "$render_augment" --lr "$lr" --warmup 200 --schedule "$schedule" \
   --steps "$steps" "${until[@]}" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" "${average[@]}" \
   "${validate[@]}" --validate-every "$validate_every"
