@@ -128,6 +128,31 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-
 if(NOT last_output MATCHES "--depth-loss is inverse or log")
   message(FATAL_ERROR "an unknown --depth-loss was not refused:\n${last_output}")
 endif()
+# A blend of two models is (1 - t) A + t B, tensor by tensor; models of other architectures are
+# refused.
+set(blend ${SOURCE_DIR}/tools/experiments/blend_models.py)
+run(0 ${BIN_DIR}/camdepth model init --arch ${SOURCE_DIR}/models/arch/fastdepth-unet.json --seed 5
+    --f16 --out ${WORK_DIR}/random.safetensors)
+run(0 ${blend} ${WORK_DIR}/real/model.safetensors ${WORK_DIR}/random.safetensors 0.25
+    ${WORK_DIR}/blend.safetensors)
+file(WRITE ${WORK_DIR}/check_blend.py "import sys
+sys.path.insert(0, '${SOURCE_DIR}/tools/experiments')
+import blend_models as m
+_, a = m.read('${WORK_DIR}/real/model.safetensors')
+_, b = m.read('${WORK_DIR}/random.safetensors')
+_, c = m.read('${WORK_DIR}/blend.safetensors')
+assert a.keys() == c.keys()
+worst = max(abs(z - (0.75 * x + 0.25 * y)) / (1 + abs(z)) for k in a for x, y, z in zip(a[k][1], b[k][1], c[k][1]))
+moved = max(abs(x - y) for k in a for x, y in zip(a[k][1], b[k][1]))
+assert moved > 1e-4 and worst < 1e-6, (moved, worst)
+")
+run(0 python3 ${WORK_DIR}/check_blend.py)
+run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/blend.safetensors)
+run(2 ${blend} ${WORK_DIR}/real/model.safetensors ${WORK_DIR}/focal200/model.safetensors 0.5
+    ${WORK_DIR}/blend-other.safetensors)
+if(NOT last_output MATCHES "different architectures")
+  message(FATAL_ERROR "models of two architectures were blended:\n${last_output}")
+endif()
 # Kept in the repository and restored on a fresh machine, the run resumes at its last step.
 set(keep ${SOURCE_DIR}/tools/experiments/keep_run.py)
 run(0 ${keep} save ${WORK_DIR}/real-average ${WORK_DIR}/kept)

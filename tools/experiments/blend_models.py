@@ -15,6 +15,11 @@ import sys
 FORMATS = {"F16": ("e", 2), "F32": ("f", 4)}
 
 
+def die(message):
+    print(f"blend_models.py: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
 def read(path):
     with open(path, "rb") as f:
         (size,) = struct.unpack("<Q", f.read(8))
@@ -24,7 +29,7 @@ def read(path):
     tensors = {}
     for name, info in header.items():
         if info["dtype"] not in FORMATS:
-            sys.exit(f"blend_models.py: {path}: {name} is {info['dtype']}, not F16 or F32")
+            die(f"{path}: {name} is {info['dtype']}, not F16 or F32")
         code, width = FORMATS[info["dtype"]]
         begin, end = info["data_offsets"]
         count = (end - begin) // width
@@ -48,18 +53,18 @@ def write(path, meta, tensors):
 
 def main():
     if len(sys.argv) != 5:
-        sys.exit(__doc__.strip().splitlines()[-1])
+        die(__doc__.strip().splitlines()[-1])
     a_path, b_path, t_text, out = sys.argv[1:]
     try:
         t = float(t_text)
     except ValueError:
-        sys.exit(f"blend_models.py: the weight of B is a number, not {t_text}")
+        die(f"the weight of B is a number, not {t_text}")
     meta_a, a = read(a_path)
     meta_b, b = read(b_path)
     if json.loads(meta_a.get("architecture", "{}")) != json.loads(meta_b.get("architecture", "{}")):
-        sys.exit("blend_models.py: the two models have different architectures")
+        die("the two models have different architectures")
     if a.keys() != b.keys() or any(a[k][0] != b[k][0] for k in a):
-        sys.exit("blend_models.py: the two models have different tensors or shapes")
+        die("the two models have different tensors or shapes")
     blended = {k: (a[k][0], [(1 - t) * x + t * y for x, y in zip(a[k][1], b[k][1])]) for k in a}
     meta = dict(meta_a)
     meta["version"] = f"blend-{meta_a.get('version', 'a')}-{meta_b.get('version', 'b')}-{t:g}"
