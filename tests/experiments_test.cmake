@@ -129,11 +129,16 @@ if(NOT last_output MATCHES "--depth-loss is inverse or log")
   message(FATAL_ERROR "an unknown --depth-loss was not refused:\n${last_output}")
 endif()
 # The fine-tune with one real office sequence: it trains and validates the held-out sources.
-run(0 ${SOURCE_DIR}/tools/experiments/sun3d_fragment1_finetune.sh ${WORK_DIR}/sun3d-frag1 --tiny)
+run(0 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag1 --tiny)
 if(NOT last_output MATCHES "realsense-d4xx [0-9.]+ realsense-f200 [0-9.]+ sun3d-fragment-2 [0-9.]+\n")
   message(FATAL_ERROR "the SUN3D fine-tune did not validate its held-out sources:\n${last_output}")
 endif()
-run(2 ${SOURCE_DIR}/tools/experiments/sun3d_fragment1_finetune.sh ${WORK_DIR}/sun3d-frag1 --huge)
+run(2 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag1 --huge)
+run(0 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag2 --fragment 2 --tiny)
+if(NOT last_output MATCHES "realsense-d4xx [0-9.]+ realsense-f200 [0-9.]+ sun3d-fragment-1 [0-9.]+\n")
+  message(FATAL_ERROR "the swapped SUN3D fine-tune did not hold out fragment 1:\n${last_output}")
+endif()
+run(2 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag3 --fragment 3 --tiny)
 # A blend of two models is (1 - t) A + t B, tensor by tensor; models of other architectures are
 # refused.
 set(blend ${SOURCE_DIR}/tools/experiments/blend_models.py)
