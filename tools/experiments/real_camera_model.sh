@@ -4,14 +4,16 @@
 #   trained on:   renders (half of the samples), SUN3D fragment 1 (Asus Xtion), the RealSense F200
 #                 shelf;
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
-#                 tabletop (a camera it never saw).
+#                 tabletop (a camera it never saw);
+# or, with --sun3d-fragment N, on renders (eight ninths of the samples) and SUN3D fragment N
+# alone, validated on the other fragment, the D4xx and the F200.
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
 #        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--bins B]
 #        [--groceries G] [--hfov MIN,MAX]
 #        [--no-photos] [--scale-range MIN,MAX] [--render-augment P] [--arch FILE]
 #        [--average DECAY] [--validate-every N] [--until STEP] [--focal-normalization F]
 #        [--init-model MODEL] [--lr LR] [--schedule cosine|constant|step]
-#        [--depth-loss inverse|log]
+#        [--depth-loss inverse|log] [--sun3d-fragment 1|2] [--steps N]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
@@ -37,6 +39,7 @@
 # --schedule: how the learning rate follows its warm-up (cosine to zero by default).
 # --depth-loss log: the depth term is L1 on log inverse depth, the relative error at every
 # distance, instead of the paper's L1 on inverse depth (camdepth-train --depth-loss).
+# --steps N: the schedule's length (6,000; 2,400 with --renders-only).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
 # --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
@@ -53,6 +56,7 @@ steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
 until=() focal=() depth_loss=() init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
+renders=2 fragment="" renders_only=0
 while [[ $# -gt 0 ]]; do
   case $1 in
     --tiny) tiny=1 ;;
@@ -60,7 +64,7 @@ while [[ $# -gt 0 ]]; do
       arch=$root/models/arch/mobilenetv2-unet.json
       encoder=$shared/pretrained/mobilenet_v2_imagenet.safetensors balance=(--skip-std 1) ;;
     --renders-only)
-      real_data=() steps=2400
+      real_data=() steps=2400 renders_only=1
       if [[ ${2:-} =~ ^[0-9]+$ ]]; then steps=$2; shift; fi ;;
     --furnished) furnished=${2:?--furnished needs a fraction}; shift ;;
     --close) close=${2:?--close needs a fraction}; shift ;;
@@ -80,11 +84,21 @@ while [[ $# -gt 0 ]]; do
     --lr) lr=${2:?--lr needs a learning rate}; shift ;;
     --schedule) schedule=${2:?--schedule needs cosine, constant or step}; shift ;;
     --depth-loss) depth_loss=(--depth-loss "${2:?--depth-loss needs inverse or log}"); shift ;;
+    --sun3d-fragment)
+      fragment=${2:-}
+      [[ $fragment == 1 || $fragment == 2 ]] || { echo "real_camera_model.sh: --sun3d-fragment is 1 or 2" >&2; exit 2; }
+      real_data=(--data "generic:$real/sun3d_xtion?prefix=frag${fragment}_") renders=8
+      shift ;;
+    --steps) steps=${2:?--steps needs a number of steps}; shift ;;
     --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
 done
+if [[ $renders_only == 1 && -n $fragment ]]; then
+  echo "real_camera_model.sh: --renders-only and --sun3d-fragment exclude each other" >&2
+  exit 2
+fi
 if [[ $tiny == 1 ]]; then steps=3 every=2; fi
 start=(--arch "$arch" --init-encoder "$encoder" "${balance[@]}") starting_weights=$encoder
 if [[ -n $init_model ]]; then start=(--init-model "$init_model") starting_weights=$init_model; fi
@@ -99,15 +113,21 @@ render="render:?hfov=$hfov&pp=0.12&scenes=1000000&spp=1"
 [[ $bins == 0 ]] || render+="&bins=$bins"
 [[ $groceries == 0 ]] || render+="&groceries=$groceries"
 [[ $photos == 1 ]] || render+="&photos=0"
-validate=(--validate "sun3d-fragment-2=generic:$real/sun3d_xtion?prefix=frag2_"
+render_data=()
+for ((i = 0; i < renders; i++)); do render_data+=(--data "$render"); done
+held_out=2
+[[ -z $fragment ]] || held_out=$((3 - fragment))
+validate=(--validate "sun3d-fragment-$held_out=generic:$real/sun3d_xtion?prefix=frag${held_out}_"
   --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
-if [[ ${#real_data[@]} -eq 0 ]]; then
+if [[ -n $fragment ]]; then
+  validate+=(--validate "realsense-f200=generic:$real/realsense_f200_apc")
+elif [[ $renders_only == 1 ]]; then
   validate+=(--validate "sun3d-fragment-1=generic:$real/sun3d_xtion?prefix=frag1_"
     --validate "realsense-f200=generic:$real/realsense_f200_apc")
 fi
 if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
 "$bin/camdepth-train" "${start[@]}" "${focal[@]}" "${depth_loss[@]}" \
-  --data "$render" --data "$render" "${real_data[@]}" \
+  "${render_data[@]}" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range "$scale_range" --render-augment "$render_augment" --lr "$lr" --warmup 200 --schedule "$schedule" \
   --steps "$steps" "${until[@]}" --checkpoint-every "$every" --threads 2 --seed 21 --out "$run" "${average[@]}" \
