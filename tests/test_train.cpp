@@ -405,6 +405,37 @@ TEST_F(TrainRun, ARunEndedAtAStepGoesOnAsOneRun) {
       << "the second part's learning rate is not the whole run's schedule";
 }
 
+// The encoder's weights and batch-norm statistics stay bit for bit while the decoder learns,
+// and a run resumes only as it was started, since the optimizer's state is per trainable tensor.
+TEST_F(TrainRun, AFrozenEncoderKeepsItsWeightsWhileTheDecoderTrains) {
+  auto src = sources();
+  const Model init = Model::random(load_arch("small"), 5);
+  train::TrainOptions o = options(dir_, 6);
+  o.freeze_encoder = true;
+  o.stop_after = 5;  // killed after step 5: the checkpoint of step 4 is left
+  train::train(init, src, o);
+  EXPECT_THROW(train::train(init, src, options(dir_, 6)), Error)
+      << "resumed without --freeze-encoder";
+  o.stop_after = -1;
+  const train::TrainResult r = train::train(init, src, o);
+  EXPECT_EQ(r.first_step, 4);
+  const Model trained = Model::load(r.model_path);
+  int encoder_tensors = 0;
+  double decoder_change = 0;
+  for (const auto& [name, t] : init.tensors) {
+    const auto& after = trained.tensors.at(name).values;
+    if (name.rfind("encoder.", 0) == 0) {
+      ++encoder_tensors;
+      EXPECT_EQ(after, t.values) << name << " changed";
+    } else {
+      for (size_t i = 0; i < t.values.size(); ++i)
+        decoder_change = std::max(decoder_change, double(std::abs(after[i] - t.values[i])));
+    }
+  }
+  EXPECT_GT(encoder_tensors, 0);
+  EXPECT_GT(decoder_change, 1e-4) << "the decoder did not train";
+}
+
 TEST(WeightAverage, IsTheMovingAverageWithItsDecayRampingUp) {
   const std::map<std::string, torch::Tensor> first{{"w", torch::tensor({1.0f, -2.0f})}};
   train::WeightAverage average(first, 0.5);

@@ -116,6 +116,7 @@ int run(const Args& a) {
     throw UsageError("--scale-range needs 1 <= MIN <= MAX");
   o.mirror = !a.flag("no-mirror");
   o.freeze_bn = a.flag("freeze-bn");
+  o.freeze_encoder = a.flag("freeze-encoder");
   if (a.has("skip-std")) {
     o.skip_std = a.number("skip-std");
     if (!(o.skip_std > 0)) throw UsageError("--skip-std must be > 0");
@@ -188,6 +189,9 @@ cli::Program train_program() {
       {"init-encoder", "ENCODER.safetensors",
        "the encoder's weights from a pretrained file (FastDepth or MobileNetV2)"},
       {"freeze-bn", "", "keep the batch-norm statistics fixed"},
+      {"freeze-encoder", "",
+       "keep the encoder's weights as they start (from --init-model or --init-encoder); train "
+       "the decoder and the CAM-Convs only"},
       {"loss-weights", "D,G,C,N",
        "the weights of depth, gradient, confidence and normals (150,100,"
        "50,25, the paper's)"},

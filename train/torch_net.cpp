@@ -18,6 +18,21 @@ TorchNet::TorchNet(const Model& m) : model_(m) {
   model_.tensors.clear();
 }
 
+namespace {
+bool in_encoder(const std::string& name) { return name.rfind("encoder.", 0) == 0; }
+}  // namespace
+
+void TorchNet::freeze_encoder() {
+  bool any = false;
+  for (auto& [name, t] : params_)
+    if (in_encoder(name)) {
+      t.set_requires_grad(false);
+      any = true;
+    }
+  if (!any) fail(ErrorKind::kInvalidArgument, "'" + model_.arch.name + "' has no encoder to freeze");
+  frozen_encoder_ = true;
+}
+
 std::vector<torch::Tensor> TorchNet::trainable() const {
   std::vector<torch::Tensor> out;
   for (const auto& [name, t] : params_)
@@ -59,7 +74,7 @@ std::vector<torch::Tensor> TorchNet::forward(const Graph& g, const torch::Tensor
                            rgb,
                            k,
                            depth_scale,
-                           training_ && !frozen_bn_};
+                           training_ && !frozen_bn_ && !(frozen_encoder_ && in_encoder(nd.name))};
     seg[nd.output.tensor][nd.output.segment] = torch_form(nd.kind)(args);
   }
   std::vector<torch::Tensor> whole(g.tensors.size());

@@ -26,6 +26,10 @@ class TorchNet {
   // Batch-norms use batch statistics (and update the running ones) when training.
   void train(bool on) { training_ = on; }
   void freeze_batch_norm(bool on) { frozen_bn_ = on; }
+  // The encoder's weights stop taking gradients and its batch norms keep their statistics, so
+  // that what a pretrained encoder learnt from real photographs stays as it was. Call it before
+  // trainable() is handed to an optimizer.
+  void freeze_encoder();
 
   std::vector<torch::Tensor> trainable() const;
   const Architecture& arch() const { return model_.arch; }
@@ -36,7 +40,7 @@ class TorchNet {
  private:
   Model model_;  // architecture and metadata; weights live in params_
   std::map<std::string, torch::Tensor> params_;
-  bool training_ = false, frozen_bn_ = false;
+  bool training_ = false, frozen_bn_ = false, frozen_encoder_ = false;
 };
 
 torch::Tensor to_tensor(const StoredTensor& t);

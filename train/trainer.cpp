@@ -99,8 +99,9 @@ double learning_rate(const TrainOptions& o, int step) {
 }
 
 // Writes a model file that names the step it was taken at, atomically.
-void write_step_model(Model m, int step, const fs::path& path) {
+void write_step_model(Model m, int step, const fs::path& path, bool frozen_encoder = false) {
   SafetensorsFile f;
+  if (frozen_encoder) f.metadata["frozen_encoder"] = "true";
   f.metadata["architecture"] = m.arch.to_json().dump();
   f.metadata["id"] = m.id;
   f.metadata["version"] = m.version;
@@ -114,15 +115,27 @@ int step_of(const fs::path& model_file) {
   return std::stoi(read_safetensors(model_file.string()).metadata.at("step"));
 }
 
+// The optimizer's state holds one entry per trainable tensor, so a run resumes only with the
+// tensors it was started with.
+void check_same_frozen_encoder(const fs::path& checkpoint, const TrainOptions& o) {
+  const bool was = read_safetensors(checkpoint.string()).metadata.count("frozen_encoder") > 0;
+  if (was != o.freeze_encoder)
+    fail(ErrorKind::kInvalidArgument,
+         o.out_dir + (was ? " keeps its encoder fixed: resume it as it was started, with "
+                            "--freeze-encoder"
+                          : " trains its encoder: resume it as it was started, without "
+                            "--freeze-encoder"));
+}
+
 void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, const WeightAverage* average,
-                      int step, const fs::path& dir) {
+                      int step, bool frozen_encoder, const fs::path& dir) {
   // The optimizer state first, under its step, and the weight average; then the weights, whose
   // metadata names that step. A run killed in between resumes from the previous, complete set.
   const fs::path opt_path = dir / ("optimizer-" + std::to_string(step) + ".pt");
   torch::save(opt, (opt_path.string() + ".tmp"));
   fs::rename(opt_path.string() + ".tmp", opt_path);
   if (average) write_step_model(net.to_model(average->weights()), step, dir / kAverageFile);
-  write_step_model(net.to_model(), step, dir / "checkpoint.safetensors");
+  write_step_model(net.to_model(), step, dir / "checkpoint.safetensors", frozen_encoder);
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (name.rfind("optimizer-", 0) == 0 && e.path() != opt_path) fs::remove(e.path());
@@ -212,8 +225,10 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
                "a new run (--fresh)");
   }
   if (o.skip_std > 0 && first_step == 0) balance_on_first_data(start, sources, o);
+  if (first_step > 0) check_same_frozen_encoder(ckpt, o);
   TorchNet net(start);
   net.freeze_batch_norm(o.freeze_bn);
+  if (o.freeze_encoder) net.freeze_encoder();
   torch::optim::Adam opt(net.trainable(), torch::optim::AdamOptions(o.lr));
   std::unique_ptr<WeightAverage> average;
   if (o.average_decay > 0)
@@ -308,7 +323,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     const bool validate_now = !validation.empty() && o.validate_every > 0 &&
                               ((step + 1) % o.validate_every == 0 || step + 1 == end);
     if ((step + 1) % o.checkpoint_every == 0 || step + 1 == end || validate_now)
-      write_checkpoint(net, opt, average.get(), step + 1, dir);
+      write_checkpoint(net, opt, average.get(), step + 1, o.freeze_encoder, dir);
     if (validate_now)
       log_validation(dir / (average ? kAverageFile : "checkpoint.safetensors"), step + 1,
                      validation, o, log);

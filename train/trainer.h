@@ -45,6 +45,9 @@ struct TrainOptions {
   double render_augment = 0.5;
   bool mirror = true;
   bool freeze_bn = false;
+  // The encoder keeps the weights it starts with (a pretrained one its real-photograph features);
+  // only the decoder and the CAM-Convs train.
+  bool freeze_encoder = false;
   // > 0: a fresh run first rescales a MobileNetV2 encoder's skips to this standard deviation
   // (train/skip_balance.h).
   double skip_std = 0;
