@@ -128,6 +128,29 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-
 if(NOT last_output MATCHES "--depth-loss is inverse or log")
   message(FATAL_ERROR "an unknown --depth-loss was not refused:\n${last_output}")
 endif()
+# A fine-tune with FastDepth's own encoder, kept fixed: the encoder leaves it bit for bit as
+# FastDepth's file has it while the decoder moves off the model it started from;
+# --pretrained-encoder without a model to start from is refused.
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/frozen --tiny
+    --renders-only --init-model ${WORK_DIR}/finetune-source.safetensors --pretrained-encoder
+    --freeze-encoder --lr 1e-3)
+file(WRITE ${WORK_DIR}/check_frozen.py "import sys
+sys.path.insert(0, '${SOURCE_DIR}/tools/experiments')
+import blend_models as m
+_, fastdepth = m.read('${shared}/pretrained/fastdepth_nyu.safetensors')
+_, start = m.read('${WORK_DIR}/finetune-source.safetensors')
+_, tuned = m.read('${WORK_DIR}/frozen/model.safetensors')
+encoder = [k for k in tuned if k.startswith('encoder.')]
+assert encoder and all(tuned[k][1] == fastdepth[k][1] for k in encoder), 'the encoder moved'
+moved = max(abs(x - y) for k in tuned if k.startswith('decoder.') for x, y in zip(tuned[k][1], start[k][1]))
+assert moved > 1e-6, moved
+")
+run(0 python3 ${WORK_DIR}/check_frozen.py)
+run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/frozen-fresh --tiny
+    --renders-only --pretrained-encoder)
+if(NOT last_output MATCHES "--pretrained-encoder needs --init-model")
+  message(FATAL_ERROR "--pretrained-encoder without --init-model was not refused:\n${last_output}")
+endif()
 # The fine-tune with one real office sequence: it trains and validates the held-out sources.
 run(0 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag1 --tiny)
 if(NOT last_output MATCHES "realsense-d4xx [0-9.]+ realsense-f200 [0-9.]+ sun3d-fragment-2 [0-9.]+\n")
