@@ -29,7 +29,8 @@ void TorchNet::freeze_encoder() {
       t.set_requires_grad(false);
       any = true;
     }
-  if (!any) fail(ErrorKind::kInvalidArgument, "'" + model_.arch.name + "' has no encoder to freeze");
+  if (!any)
+    fail(ErrorKind::kInvalidArgument, "'" + model_.arch.name + "' has no encoder to freeze");
   frozen_encoder_ = true;
 }
 
