@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "engine/error.h"
 
@@ -35,6 +36,39 @@ Sample mirror(const Sample& s) {
   cv::flip(s.rgb, o.rgb, 1);
   cv::flip(s.depth, o.depth, 1);
   o.k.cx = s.rgb.cols - s.k.cx;  // continuous coordinates: x -> W - x
+  return o;
+}
+
+ColourJitter random_colour_jitter(std::mt19937_64& rng) {
+  auto log_uniform = [&](double lo, double hi) {
+    return std::exp(std::uniform_real_distribution<double>(std::log(lo), std::log(hi))(rng));
+  };
+  ColourJitter j;
+  j.brightness = log_uniform(kMinBrightness, kMaxBrightness);
+  j.contrast = log_uniform(kMinContrast, kMaxContrast);
+  j.saturation = log_uniform(kMinSaturation, kMaxSaturation);
+  return j;
+}
+
+Sample jitter_colour(const Sample& s, const ColourJitter& j) {
+  if (s.rgb.type() != CV_8UC3) fail(ErrorKind::kInvalidArgument, "colour jitter needs 8-bit RGB");
+  cv::Mat x;
+  s.rgb.convertTo(x, CV_32FC3, j.brightness);
+  // Rec. 601 luma, the weights of cv::COLOR_RGB2GRAY.
+  const cv::Matx13f luma(0.299f, 0.587f, 0.114f);
+  cv::Mat y;
+  cv::transform(x, y, luma);
+  const double mean = cv::mean(y)[0];
+  // Contrast scales every channel and the luma alike about the mean, so the luma after it is
+  // mean + c (y - mean); saturation then scales each pixel's chroma about that luma.
+  x.convertTo(x, CV_32F, j.contrast, (1 - j.contrast) * mean);
+  y.convertTo(y, CV_32F, j.contrast, (1 - j.contrast) * mean);
+  cv::Mat y3;
+  cv::merge(std::vector<cv::Mat>{y, y, y}, y3);
+  cv::addWeighted(x, j.saturation, y3, 1 - j.saturation, 0, x);
+  Sample o = s;
+  o.rgb = cv::Mat();            // shares the input's pixels until replaced
+  x.convertTo(o.rgb, CV_8UC3);  // rounds and saturates to [0, 255]
   return o;
 }
 

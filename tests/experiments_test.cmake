@@ -151,6 +151,15 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/frozen-fr
 if(NOT last_output MATCHES "--pretrained-encoder needs --init-model")
   message(FATAL_ERROR "--pretrained-encoder without --init-model was not refused:\n${last_output}")
 endif()
+# The photometric probe scores a model on every real source with one change to the images'
+# look; an unknown change is refused before anything is written.
+run(0 ${SOURCE_DIR}/tools/experiments/photometric_probe.sh ${WORK_DIR}/real/model.safetensors
+    ${WORK_DIR}/probe --changes desat)
+if(NOT last_output MATCHES "\\| desat \\(`-modulate 100,40`\\) \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\|")
+  message(FATAL_ERROR "the photometric probe gave no row of four scores:\n${last_output}")
+endif()
+run(2 ${SOURCE_DIR}/tools/experiments/photometric_probe.sh ${WORK_DIR}/real/model.safetensors
+    ${WORK_DIR}/probe --changes sepia)
 # The fine-tune with one real office sequence: it trains and validates the held-out sources.
 run(0 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag1 --tiny)
 if(NOT last_output MATCHES "realsense-d4xx [0-9.]+ realsense-f200 [0-9.]+ sun3d-fragment-2 [0-9.]+\n")

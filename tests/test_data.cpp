@@ -311,6 +311,66 @@ TEST(Augment, CropMirrorAndRescaleKeepIntrinsicsTrue) {
   EXPECT_EQ(rc.depth.size(), cv::Size(32, 32));
 }
 
+// Each factor against the formula it stands for, on an image with a colour of each kind;
+// depth and camera pass through untouched.
+TEST(Augment, ColourJitterScalesBrightnessContrastAndSaturation) {
+  Sample s;
+  s.rgb = cv::Mat(2, 3, CV_8UC3);
+  const cv::Vec3b colours[6] = {{200, 40, 10}, {10, 180, 60}, {30, 30, 220},
+                                {90, 90, 90},  {250, 250, 5}, {0, 0, 0}};
+  for (int i = 0; i < 6; ++i) s.rgb.at<cv::Vec3b>(i / 3, i % 3) = colours[i];
+  s.depth = cv::Mat(2, 3, CV_32F, cv::Scalar(1.5));
+  s.k = {3, 3, 1.5, 1};
+  auto luma = [](cv::Vec3b p) { return 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2]; };
+  double mean = 0;
+  for (const auto& c : colours) mean += luma(c) / 6;
+
+  const Sample same = jitter_colour(s, {});
+  EXPECT_EQ(cv::norm(same.rgb, s.rgb, cv::NORM_INF), 0) << "factors of 1 changed the image";
+  const Sample grey = jitter_colour(s, {1, 1, 0});
+  const Sample flat = jitter_colour(s, {1, 0, 1});
+  const Sample bright = jitter_colour(s, {1.5, 1, 1});
+  for (int i = 0; i < 6; ++i) {
+    const cv::Vec3b g = grey.rgb.at<cv::Vec3b>(i / 3, i % 3);
+    const cv::Vec3b f = flat.rgb.at<cv::Vec3b>(i / 3, i % 3);
+    const cv::Vec3b b = bright.rgb.at<cv::Vec3b>(i / 3, i % 3);
+    for (int ch = 0; ch < 3; ++ch) {
+      EXPECT_NEAR(g[ch], luma(colours[i]), 0.51) << "saturation 0 is the luma, pixel " << i;
+      EXPECT_NEAR(f[ch], mean, 0.51) << "contrast 0 is the mean luma, pixel " << i;
+      EXPECT_NEAR(b[ch], std::min(255.0, 1.5 * colours[i][ch]), 0.51) << "pixel " << i;
+    }
+  }
+  EXPECT_EQ(s.rgb.at<cv::Vec3b>(0, 0), colours[0]) << "the input was written to";
+  const Sample vivid = jitter_colour(s, {1, 1, 1.5});
+  const cv::Vec3b v = vivid.rgb.at<cv::Vec3b>(0, 1);  // (10, 180, 60), luma ~115.5
+  const double y = luma(colours[1]);
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(v[ch], std::clamp(y + 1.5 * (colours[1][ch] - y), 0.0, 255.0), 0.51);
+  EXPECT_EQ(cv::norm(vivid.depth, s.depth, cv::NORM_INF), 0);
+  EXPECT_DOUBLE_EQ(vivid.k.fx, 3);
+  EXPECT_DOUBLE_EQ(vivid.k.cx, 1.5);
+  s.rgb = cv::Mat(2, 3, CV_8UC1, cv::Scalar(7));
+  EXPECT_THROW(jitter_colour(s, {}), Error) << "not 8-bit RGB";
+}
+
+TEST(Augment, RandomColourJitterSpansItsRanges) {
+  std::mt19937_64 rng(3);
+  double lo[3] = {9, 9, 9}, hi[3] = {0, 0, 0};
+  for (int i = 0; i < 500; ++i) {
+    const ColourJitter j = random_colour_jitter(rng);
+    const double f[3] = {j.brightness, j.contrast, j.saturation};
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], f[k]), hi[k] = std::max(hi[k], f[k]);
+  }
+  const double min[3] = {kMinBrightness, kMinContrast, kMinSaturation};
+  const double max[3] = {kMaxBrightness, kMaxContrast, kMaxSaturation};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(lo[k], min[k]);
+    EXPECT_LE(hi[k], max[k]);
+    EXPECT_LT(lo[k], min[k] * 1.05) << "factor " << k << " never reaches its low end";
+    EXPECT_GT(hi[k], max[k] / 1.05) << "factor " << k << " never reaches its high end";
+  }
+}
+
 TEST(Metrics, PerfectScaledAndShiftedPredictions) {
   cv::Mat gt(10, 10, CV_32F);
   cv::randu(gt, 1, 5);

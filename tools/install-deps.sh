@@ -7,6 +7,7 @@ packages=(
   libopencv-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libyaml-cpp-dev libpugixml-dev zlib1g-dev libzip-dev sweethome3d-furniture
   libcli11-dev groff-base nginx chromium libgtest-dev libbenchmark-dev jq file
   python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
+  imagemagick  # tools/experiments/photometric_probe.sh changes the real frames' look with it
 )
 # libtorch is for training, reference tests and the libtorch comparison only; the engine never
 # links it. Debian's libtorch takes the system BLAS: OpenBLAS (OpenMP build, sharing libtorch's

@@ -115,6 +115,9 @@ int run(const Args& a) {
   if (!(o.min_scale >= 1) || o.max_scale < o.min_scale)
     throw UsageError("--scale-range needs 1 <= MIN <= MAX");
   o.mirror = !a.flag("no-mirror");
+  if (a.has("colour-augment")) o.colour_augment = a.number("colour-augment");
+  if (!(o.colour_augment >= 0 && o.colour_augment <= 1))
+    throw UsageError("--colour-augment is a probability in [0, 1]");
   o.freeze_bn = a.flag("freeze-bn");
   o.freeze_encoder = a.flag("freeze-encoder");
   if (a.has("skip-std")) {
@@ -205,6 +208,9 @@ cli::Program train_program() {
        "crop (1,1.5); 1,1 trains on the exact cameras of the data"},
       {"render-augment", "P", "the probability that a rendered sample gets --scale-range (0.5)"},
       {"no-mirror", "", "no horizontal flips"},
+      {"colour-augment", "P",
+       "the probability that a sample's brightness, contrast and saturation are scaled by "
+       "random factors in [0.6, 1.5], [0.6, 1.5] and [0.3, 1.8] (0)"},
       {"focal-normalization", "F|none",
        "the focal length f_n the network's output is relative "
        "to, on a fresh model or one from --init-model; none predicts metric inverse depth "

@@ -49,6 +49,8 @@ data::Sample draw(std::vector<DataSource>& sources, cv::Size size, const TrainOp
     s = data::random_crop(src.dataset->get(i), size, o.min_scale, o.max_scale, rng);
   }
   if (o.mirror && std::uniform_int_distribution<int>(0, 1)(rng)) s = data::mirror(s);
+  if (o.colour_augment > 0 && std::uniform_real_distribution<double>(0, 1)(rng) < o.colour_augment)
+    s = data::jitter_colour(s, data::random_colour_jitter(rng));
   return s;
 }
 

@@ -44,6 +44,9 @@ struct TrainOptions {
   // (it scales f and moves the principal point, and adds the blur of upsampled photographs).
   double render_augment = 0.5;
   bool mirror = true;
+  // The probability that a sample's brightness, contrast and saturation are scaled by random
+  // factors (data::random_colour_jitter); 0 draws nothing, so the data of older runs stay.
+  double colour_augment = 0;
   bool freeze_bn = false;
   // The encoder keeps the weights it starts with (a pretrained one its real-photograph features);
   // only the decoder and the CAM-Convs train.

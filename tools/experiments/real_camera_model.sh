@@ -14,7 +14,7 @@
 #        [--average DECAY] [--validate-every N] [--until STEP] [--focal-normalization F]
 #        [--init-model MODEL] [--lr LR] [--schedule cosine|constant|step]
 #        [--depth-loss inverse|log] [--sun3d-fragment 1|2] [--steps N]
-#        [--pretrained-encoder] [--freeze-encoder]
+#        [--pretrained-encoder] [--freeze-encoder] [--colour-augment P]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
@@ -44,7 +44,8 @@
 # --pretrained-encoder: with --init-model, the encoder's weights go back to the pretrained
 # file's (FastDepth's, or MobileNetV2's with --imagenet), the decoder's stay the model's.
 # --freeze-encoder: the encoder keeps the weights it starts with; only the decoder and the
-# CAM-Convs train (camdepth-train --freeze-encoder).
+# CAM-Convs train (camdepth-train --freeze-encoder). --colour-augment P: a share P of the
+# samples get random brightness, contrast and saturation (camdepth-train --colour-augment).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
 # --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
@@ -59,7 +60,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-until=() focal=() depth_loss=() freeze=() pretrained_encoder=0 init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
+until=() focal=() depth_loss=() freeze=() colour=() pretrained_encoder=0 init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 renders=2 fragment="" renders_only=0
 while [[ $# -gt 0 ]]; do
@@ -97,6 +98,7 @@ while [[ $# -gt 0 ]]; do
     --steps) steps=${2:?--steps needs a number of steps}; shift ;;
     --pretrained-encoder) pretrained_encoder=1 ;;
     --freeze-encoder) freeze=(--freeze-encoder) ;;
+    --colour-augment) colour=(--colour-augment "${2:?--colour-augment needs a probability}"); shift ;;
     --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -140,7 +142,7 @@ elif [[ $renders_only == 1 ]]; then
     --validate "realsense-f200=generic:$real/realsense_f200_apc")
 fi
 if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
-"$bin/camdepth-train" "${start[@]}" "${freeze[@]}" "${focal[@]}" "${depth_loss[@]}" \
+"$bin/camdepth-train" "${start[@]}" "${freeze[@]}" "${colour[@]}" "${focal[@]}" "${depth_loss[@]}" \
   "${render_data[@]}" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range "$scale_range" --render-augment "$render_augment" --lr "$lr" --warmup 200 --schedule "$schedule" \
