@@ -21,8 +21,10 @@ done
 bin=${CAMDEPTH_BIN:-$root/build}
 real=$(cd "${CAMDEPTH_SHARED_DIR:-$root/../shared}/data/real" 2>/dev/null && pwd) ||
   { echo "photometric_probe.sh: no real frames (../shared/data/real)" >&2; exit 2; }
-command -v convert >/dev/null && convert -version >/dev/null 2>&1 ||
-  { echo "photometric_probe.sh: needs ImageMagick (apt-get install imagemagick)" >&2; exit 2; }
+if ! convert -version >/dev/null 2>&1; then
+  echo "photometric_probe.sh: needs ImageMagick (apt-get install imagemagick)" >&2
+  exit 2
+fi
 [[ -f $model ]] || { echo "photometric_probe.sh: $model is missing" >&2; exit 2; }
 [[ -n $work ]] || { work=$(mktemp -d); trap 'rm -rf "$work"' EXIT; }
 declare -A change=(
