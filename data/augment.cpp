@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
-#include <vector>
 
 #include "engine/error.h"
 
@@ -52,20 +51,13 @@ ColourJitter random_colour_jitter(std::mt19937_64& rng) {
 
 Sample jitter_colour(const Sample& s, const ColourJitter& j) {
   if (s.rgb.type() != CV_8UC3) fail(ErrorKind::kInvalidArgument, "colour jitter needs 8-bit RGB");
-  cv::Mat x;
+  cv::Mat x, luma;
   s.rgb.convertTo(x, CV_32FC3, j.brightness);
-  // Rec. 601 luma, the weights of cv::COLOR_RGB2GRAY.
-  const cv::Matx13f luma(0.299f, 0.587f, 0.114f);
-  cv::Mat y;
-  cv::transform(x, y, luma);
-  const double mean = cv::mean(y)[0];
-  // Contrast scales every channel and the luma alike about the mean, so the luma after it is
-  // mean + c (y - mean); saturation then scales each pixel's chroma about that luma.
-  x.convertTo(x, CV_32F, j.contrast, (1 - j.contrast) * mean);
-  y.convertTo(y, CV_32F, j.contrast, (1 - j.contrast) * mean);
-  cv::Mat y3;
-  cv::merge(std::vector<cv::Mat>{y, y, y}, y3);
-  cv::addWeighted(x, j.saturation, y3, 1 - j.saturation, 0, x);
+  cv::cvtColor(x, luma, cv::COLOR_RGB2GRAY);  // Rec. 601 luma
+  x.convertTo(x, CV_32F, j.contrast, (1 - j.contrast) * cv::mean(luma)[0]);
+  cv::cvtColor(x, luma, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(luma, luma, cv::COLOR_GRAY2RGB);
+  cv::addWeighted(x, j.saturation, luma, 1 - j.saturation, 0, x);
   Sample o = s;
   o.rgb = cv::Mat();            // shares the input's pixels until replaced
   x.convertTo(o.rgb, CV_8UC3);  // rounds and saturates to [0, 255]

@@ -166,7 +166,7 @@ void load_encoder(Model& m, const std::string& path) {
   // MobileNetV2's `features.3.dw.weight`; their `fc.*` and `classifier.*` ignored); complete
   // depth networks (FastDepth) name them `encoder.*`, beside a `decoder.*` that is not ours.
   auto ours = [](const std::string& name) {
-    return name.rfind("encoder.", 0) == 0 ? name : "encoder." + name;
+    return is_encoder_tensor(name) ? name : "encoder." + name;
   };
   std::set<std::string> given;
   for (const auto& [name, t] : f.tensors) {
@@ -183,7 +183,7 @@ void load_encoder(Model& m, const std::string& path) {
     given.insert(ours(name));
   }
   for (const auto& [name, t] : m.tensors)
-    if (name.rfind("encoder.", 0) == 0 && !given.count(name))
+    if (is_encoder_tensor(name) && !given.count(name))
       fail(ErrorKind::kInvalidModel, path + ": no tensor for the encoder's '" + name + "'");
   if (given.empty()) fail(ErrorKind::kInvalidModel, path + ": no encoder tensors");
 }

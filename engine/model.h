@@ -38,6 +38,10 @@ struct Model {
   std::map<std::string, ConvWeights> folded() const;
 };
 
+// The encoder's tensors are the ones named `encoder.*`; the rest (decoder, CAM-Convs, heads)
+// is `decoder.*`.
+inline bool is_encoder_tensor(const std::string& name) { return name.rfind("encoder.", 0) == 0; }
+
 // Copies a pretrained encoder (safetensors) into m's `encoder.*` tensors: a classifier's
 // (torchvision ResNet, MobileNetV2: names without a prefix; fc.*, classifier.* and
 // num_batches_tracked ignored) or a depth network's (`encoder.*`; its decoder.* ignored). Any

@@ -424,7 +424,7 @@ TEST_F(TrainRun, AFrozenEncoderKeepsItsWeightsWhileTheDecoderTrains) {
   double decoder_change = 0;
   for (const auto& [name, t] : init.tensors) {
     const auto& after = trained.tensors.at(name).values;
-    if (name.rfind("encoder.", 0) == 0) {
+    if (is_encoder_tensor(name)) {
       ++encoder_tensors;
       EXPECT_EQ(after, t.values) << name << " changed";
     } else {

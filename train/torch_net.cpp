@@ -18,14 +18,10 @@ TorchNet::TorchNet(const Model& m) : model_(m) {
   model_.tensors.clear();
 }
 
-namespace {
-bool in_encoder(const std::string& name) { return name.rfind("encoder.", 0) == 0; }
-}  // namespace
-
 void TorchNet::freeze_encoder() {
   bool any = false;
   for (auto& [name, t] : params_)
-    if (in_encoder(name)) {
+    if (is_encoder_tensor(name)) {
       t.set_requires_grad(false);
       any = true;
     }
@@ -67,15 +63,16 @@ std::vector<torch::Tensor> TorchNet::forward(const Graph& g, const torch::Tensor
     for (int i = 0; i < g.n; ++i)
       depth_scale[i] = float(*a.focal_normalization / k[i].mean_focal());
   for (const Node& nd : g.nodes) {
-    const TorchOpArgs args{g,
-                           nd,
-                           nd.input.tensor >= 0 ? read(nd.input) : torch::Tensor(),
-                           nd.residual.tensor >= 0 ? read(nd.residual) : torch::Tensor(),
-                           params_,
-                           rgb,
-                           k,
-                           depth_scale,
-                           training_ && !frozen_bn_ && !(frozen_encoder_ && in_encoder(nd.name))};
+    const TorchOpArgs args{
+        g,
+        nd,
+        nd.input.tensor >= 0 ? read(nd.input) : torch::Tensor(),
+        nd.residual.tensor >= 0 ? read(nd.residual) : torch::Tensor(),
+        params_,
+        rgb,
+        k,
+        depth_scale,
+        training_ && !frozen_bn_ && !(frozen_encoder_ && is_encoder_tensor(nd.name))};
     seg[nd.output.tensor][nd.output.segment] = torch_form(nd.kind)(args);
   }
   std::vector<torch::Tensor> whole(g.tensors.size());

@@ -119,8 +119,9 @@ int step_of(const fs::path& model_file) {
 
 // The optimizer's state holds one entry per trainable tensor, so a run resumes only with the
 // tensors it was started with.
-void check_same_frozen_encoder(const fs::path& checkpoint, const TrainOptions& o) {
-  const bool was = read_safetensors(checkpoint.string()).metadata.count("frozen_encoder") > 0;
+void check_same_frozen_encoder(const std::map<std::string, std::string>& checkpoint_metadata,
+                               const TrainOptions& o) {
+  const bool was = checkpoint_metadata.count("frozen_encoder") > 0;
   if (was != o.freeze_encoder)
     fail(ErrorKind::kInvalidArgument,
          o.out_dir + (was ? " keeps its encoder fixed: resume it as it was started, with "
@@ -217,7 +218,9 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
   int first_step = 0;
   if (o.resume && fs::exists(ckpt)) {
     start = Model::load(ckpt.string());
-    first_step = step_of(ckpt);
+    const auto metadata = read_safetensors(ckpt.string()).metadata;
+    first_step = std::stoi(metadata.at("step"));
+    check_same_frozen_encoder(metadata, o);
     // The run goes on with the network it was started with; another one asked for would
     // otherwise be ignored without a word.
     if (start.arch.to_json() != initial.arch.to_json())
@@ -227,7 +230,6 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
                "a new run (--fresh)");
   }
   if (o.skip_std > 0 && first_step == 0) balance_on_first_data(start, sources, o);
-  if (first_step > 0) check_same_frozen_encoder(ckpt, o);
   TorchNet net(start);
   net.freeze_batch_norm(o.freeze_bn);
   if (o.freeze_encoder) net.freeze_encoder();
