@@ -370,11 +370,29 @@ class Load(unittest.TestCase):
         finally:
             self.assertEqual(d.terminate(), 0)
 
+    @staticmethod
+    def one_image_seconds(d):
+        """The median time of one prediction of the sample on an idle daemon, after a warm-up."""
+        body, ctype = multipart({"f": 500, "cx": 320, "cy": 240, "outputs": "depth"},
+                                read_sample())
+        times = []
+        for _ in range(4):
+            start = time.monotonic()
+            status, _, data = d.request("POST", "/v1/predict", body, {"Content-Type": ctype})
+            assert status == 200, data
+            times.append(time.monotonic() - start)
+        return sorted(times[1:])[1]
+
     def test_above_capacity_the_rest_get_503_or_504(self):
         d = Daemon("--queue-depth", "2", "--max-batch", "2", "--max-in-flight", "4")
         try:
+            # 32 clients on one device wait about 32 single-image times each, so a deadline
+            # of five of them must pass for some on any machine, while the first admitted
+            # (a batch of two) are answered within it, with room for tests run beside it. A fixed deadline was not "above
+            # capacity" on a fast host: all 304 answers came back within 1.7 s of 2 s.
+            deadline_ms = max(1, round(5000 * self.one_image_seconds(d)))
             report = self.run_load(d, "--connections", "32", "--seconds", "8",
-                                   "--deadline-ms", "2000")
+                                   "--deadline-ms", str(deadline_ms))
             self.assertGreater(report["statuses"].get("200", 0), 0)
             self.assertGreater(report["statuses"].get("503", 0) +
                                report["statuses"].get("504", 0), 0, report)
