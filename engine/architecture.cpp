@@ -253,6 +253,21 @@ Architecture Architecture::from_json(const json& j) {
   a.input_std = value_or<std::array<float, 3>>(input, "std", a.input_std);
   for (float s : a.input_std)
     if (!(s > 0)) bad("input.std entries must be > 0");
+  const std::string colour = value_or<std::string>(input, "colour", "rgb");
+  if (colour == "luma")
+    a.input_colour = InputColour::kLuma;
+  else if (colour != "rgb")
+    bad("unknown input.colour '" + colour + "' (rgb, luma)");
+  if (input.contains("standardize") && !input.at("standardize").is_null()) {
+    const json& st = input.at("standardize");
+    if (!st.is_object()) bad("input.standardize must be {\"mean\": M, \"std\": S} or null");
+    InputStandardization z;
+    z.mean = value_or<float>(st, "mean", z.mean);
+    z.std = value_or<float>(st, "std", z.std);
+    if (!(z.std > 0) || !std::isfinite(z.mean))
+      bad("input.standardize needs a finite mean, std > 0");
+    a.input_standardization = z;
+  }
   a.default_longest_side = positive(j, "default_longest_side", 320);
   if (j.contains("default_size")) {
     const auto size = value_or<std::array<int, 2>>(j, "default_size", {0, 0});
@@ -397,7 +412,13 @@ json Architecture::to_json() const {
   json j = {
       {"name", name},
       {"network", network == Network::kFastDepth ? "fastdepth" : "camconv_unet"},
-      {"input", {{"mean", input_mean}, {"std", input_std}}},
+      {"input",
+       {{"mean", input_mean},
+        {"std", input_std},
+        {"colour", input_colour == InputColour::kLuma ? "luma" : "rgb"},
+        {"standardize", input_standardization ? json{{"mean", input_standardization->mean},
+                                                     {"std", input_standardization->std}}
+                                              : json(nullptr)}}},
       {"size_multiple", size_multiple},
       {"default_longest_side", default_longest_side},
       {"encoder", encoder_json(encoder)},

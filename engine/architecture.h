@@ -24,6 +24,17 @@ enum class EncoderType { kResNet, kMobileNetV1, kMobileNetV2 };
 // skips) ending in one metric depth map at the input resolution.
 enum class Network { kCamConvUNet, kFastDepth };
 enum class Head { kInverseDepth, kConfidence, kNormals };
+// What the network reads of a pixel. luma: Rec. 601 Y' (cv::cvtColor's weights) in all three
+// input channels, so that a network trained on renders cannot take their colours for distance.
+enum class InputColour { kRgb, kLuma };
+constexpr std::array<float, 3> kLumaWeights{0.299f, 0.587f, 0.114f};  // R, G, B
+// Each image's values (0-1) moved to this mean and standard deviation before input_mean and
+// input_std apply, so that exposure and global contrast carry no distance either.
+struct InputStandardization {
+  float mean = 0.f, std = 1.f;
+};
+// A flat image is stretched by at most 1 / this (one 8-bit step) rather than by its tiny spread.
+constexpr float kMinStandardizedSpread = 1.f / 255.f;
 
 struct StemSpec {
   int channels = 64;
@@ -90,6 +101,8 @@ struct Architecture {
   Network network = Network::kCamConvUNet;
   std::array<float, 3> input_mean{0.485f, 0.456f, 0.406f};
   std::array<float, 3> input_std{0.229f, 0.224f, 0.225f};
+  InputColour input_colour = InputColour::kRgb;
+  std::optional<InputStandardization> input_standardization;  // none: values as they come
   int size_multiple = 32;
   int default_longest_side = 320;
   int default_width = 0, default_height = 0;  // > 0: the default working size is fixed

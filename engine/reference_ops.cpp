@@ -1,8 +1,11 @@
 #include "engine/reference_ops.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <tuple>
+#include <utility>
 
 namespace camdepth::ref {
 
@@ -257,20 +260,58 @@ void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalizatio
   }
 }
 
+namespace {
+
+std::array<float, 3> pixel_value(const uint8_t* p, const Architecture& arch) {
+  std::array<float, 3> v{p[0] / 255.f, p[1] / 255.f, p[2] / 255.f};
+  if (arch.input_colour == InputColour::kLuma) {
+    const float y = kLumaWeights[0] * v[0] + kLumaWeights[1] * v[1] + kLumaWeights[2] * v[2];
+    v = {y, y, y};
+  }
+  return v;
+}
+
+// The gain and offset that move one image's values to the architecture's standardization.
+std::pair<float, float> standardization_affine(const uint8_t* image, size_t pixels,
+                                               const Architecture& arch) {
+  const int channels = arch.input_colour == InputColour::kLuma ? 1 : 3;
+  double sum = 0, squares = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    const std::array<float, 3> v = pixel_value(image + i * 3, arch);
+    for (int c = 0; c < channels; ++c) {
+      sum += v[c];
+      squares += double(v[c]) * v[c];
+    }
+  }
+  const double count = double(pixels) * channels, mean = sum / count;
+  const double spread = std::sqrt(std::max(squares / count - mean * mean, 0.0));
+  const InputStandardization& z = *arch.input_standardization;
+  const double gain = z.std / std::max(spread, double(kMinStandardizedSpread));
+  return {float(gain), float(z.mean - gain * mean)};
+}
+
+}  // namespace
+
 void input_convert(const uint8_t* rgb, int valid_w, int valid_h, const Architecture& arch,
                    Slice out) {
   Tensor& t = *out.t;
-  for (int n = 0; n < t.n; ++n)
-    for (int c = 0; c < 3; ++c)
-      for (int y = 0; y < t.h; ++y)
-        for (int x = 0; x < t.w; ++x) {
-          float v = 0.f;
-          if (x < valid_w && y < valid_h) {
-            const uint8_t p = rgb[((size_t(n) * valid_h + y) * valid_w + x) * 3 + c];
-            v = (p / 255.f - arch.input_mean[c]) / arch.input_std[c];
-          }
-          t.at(n, out.offset + c, y, x) = v;
+  const size_t pixels = size_t(valid_w) * valid_h;
+  for (int n = 0; n < t.n; ++n) {
+    const uint8_t* image = rgb + size_t(n) * pixels * 3;
+    float gain = 1.f, offset = 0.f;
+    if (arch.input_standardization)
+      std::tie(gain, offset) = standardization_affine(image, pixels, arch);
+    for (int y = 0; y < t.h; ++y)
+      for (int x = 0; x < t.w; ++x) {
+        std::array<float, 3> v{0.f, 0.f, 0.f};
+        if (x < valid_w && y < valid_h) {
+          v = pixel_value(image + (size_t(y) * valid_w + x) * 3, arch);
+          for (int c = 0; c < 3; ++c)
+            v[c] = (v[c] * gain + offset - arch.input_mean[c]) / arch.input_std[c];
         }
+        for (int c = 0; c < 3; ++c) t.at(n, out.offset + c, y, x) = v[c];
+      }
+  }
 }
 
 void sample_output(ConstSlice pred, int n, int c0, int channels, float scale_x, float scale_y,

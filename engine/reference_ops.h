@@ -76,8 +76,9 @@ void camconv_maps(const std::vector<Intrinsics>& k, int full_w, int full_h, Slic
 // with f_n / mean focal of each sample when focal normalization is on.
 void heads(ConstSlice raw, bool normals, std::optional<float> focal_normalization, bool softplus,
            const std::vector<Intrinsics>& k, Slice out);
-// 8-bit RGB, n images of valid_w x valid_h packed one after another, to the normalized input;
-// the padding beyond the valid region is zero.
+// 8-bit RGB, n images of valid_w x valid_h packed one after another, to the normalized input:
+// RGB or luma (arch.input_colour), each image standardized over its valid region where
+// arch.input_standardization says so, then input_mean / input_std; the padding is zero.
 void input_convert(const uint8_t* rgb, int valid_w, int valid_h, const Architecture& arch,
                    Slice out);
 // Samples channels [c0, c0 + channels) of sample n of a prediction onto an output grid of

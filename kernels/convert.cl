@@ -1,16 +1,62 @@
 // Layout conversions at the edges of the network, and halo clearing.
 
+// The value the network reads of interleaved 8-bit RGB at p, 0-1: luma.w != 0 for the weighted
+// sum luma.xyz in every channel.
+inline float3 pixel_value(__global const uchar* p, float4 luma) {
+  const float3 c = (float3)(p[0], p[1], p[2]) / 255.0f;
+  return luma.w != 0.0f ? (float3)(dot(c, luma.xyz)) : c;
+}
+
+// Per image (one work-group of STATISTICS_GROUP each): the gain and offset (float2) that move its
+// values to target.x mean and target.y standard deviation, their spread at least min_spread.
+// Sums are of value - 0.5, so that E[v^2] - E[v]^2 loses little to cancellation.
+#define STATISTICS_GROUP 64
+__kernel __attribute__((reqd_work_group_size(STATISTICS_GROUP, 1, 1))) void input_statistics(
+    __global const uchar* rgb, int valid_w, int valid_h, float4 luma, float2 target,
+    float min_spread, __global float2* affine) {
+  const int l = get_local_id(0), n = get_group_id(1);
+  const size_t pixels = (size_t)valid_w * valid_h;
+  __global const uchar* image = rgb + (size_t)n * pixels * 3;
+  float sum = 0.0f, squares = 0.0f;
+  for (size_t i = l; i < pixels; i += STATISTICS_GROUP) {
+    const float3 v = pixel_value(image + i * 3, luma) - 0.5f;
+    const float s = luma.w != 0.0f ? v.x : v.x + v.y + v.z;
+    sum += s;
+    squares += luma.w != 0.0f ? v.x * v.x : dot(v, v);
+  }
+  __local float sums[STATISTICS_GROUP], square_sums[STATISTICS_GROUP];
+  sums[l] = sum;
+  square_sums[l] = squares;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int span = STATISTICS_GROUP / 2; span > 0; span >>= 1) {
+    if (l < span) {
+      sums[l] += sums[l + span];
+      square_sums[l] += square_sums[l + span];
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l != 0) return;
+  const float count = (float)pixels * (luma.w != 0.0f ? 1.0f : 3.0f);
+  const float centred_mean = sums[0] / count;
+  const float variance = fmax(square_sums[0] / count - centred_mean * centred_mean, 0.0f);
+  const float gain = target.y / fmax(sqrt(variance), min_spread);
+  affine[n] = (float2)(gain, target.x - gain * (centred_mean + 0.5f));
+}
+
 // 8-bit RGB (n images of valid_w x valid_h, interleaved) to the normalized plain input of
 // h x w; pixels beyond the valid region (the padding) are zero. norm: mean.xyz, then 1/std.xyz.
-__kernel void input_convert(__global const uchar* rgb, int valid_w, int valid_h, float4 mean,
-                            float4 inv_std, __global float* out, int out_ct, int h, int w,
-                            int out_halo, int out_c0) {
+// affine: per image gain and offset from input_statistics, or null (values as they come).
+__kernel void input_convert(__global const uchar* rgb, int valid_w, int valid_h, float4 luma,
+                            __global const float2* affine, float4 mean, float4 inv_std,
+                            __global float* out, int out_ct, int h, int w, int out_halo,
+                            int out_c0) {
   const int x = get_global_id(0), y = get_global_id(1), n = get_global_id(2);
   if (x >= w) return;
   float3 v = (float3)(0.0f);
   if (x < valid_w && y < valid_h) {
-    const size_t i = (((size_t)n * valid_h + y) * valid_w + x) * 3;
-    v = ((float3)(rgb[i], rgb[i + 1], rgb[i + 2]) / 255.0f - mean.xyz) * inv_std.xyz;
+    v = pixel_value(rgb + (((size_t)n * valid_h + y) * valid_w + x) * 3, luma);
+    if (affine) v = v * affine[n].x + affine[n].y;
+    v = (v - mean.xyz) * inv_std.xyz;
   }
   const size_t plane = (size_t)(h + 2 * out_halo) * (w + 2 * out_halo);
   const size_t o = plain_index(n, out_c0, y, x, out_ct, h, w, out_halo);

@@ -62,6 +62,18 @@ TEST(Architecture, RoundTripsThroughJson) {
     const Architecture a = Architecture::from_json(load(n));
     EXPECT_EQ(Architecture::from_json(a.to_json()).to_json(), a.to_json()) << n;
   }
+  nlohmann::json j = load("fastdepth-unet");
+  j["input"]["colour"] = "luma";
+  j["input"]["standardize"] = {{"mean", 0.46}, {"std", 0.225}};
+  const Architecture luma = Architecture::from_json(j);
+  EXPECT_EQ(luma.input_colour, InputColour::kLuma);
+  ASSERT_TRUE(luma.input_standardization.has_value());
+  EXPECT_FLOAT_EQ(luma.input_standardization->std, 0.225f);
+  const Architecture again = Architecture::from_json(luma.to_json());
+  EXPECT_EQ(again.input_colour, InputColour::kLuma);
+  ASSERT_TRUE(again.input_standardization.has_value());
+  EXPECT_FLOAT_EQ(again.input_standardization->mean, 0.46f);
+  EXPECT_EQ(Architecture::from_json(load("fastdepth-unet")).input_colour, InputColour::kRgb);
 }
 
 TEST(Architecture, GraphHasFiveLevelsAndCamConvsOnEverySkip) {
@@ -104,6 +116,12 @@ TEST(Architecture, RejectsBadDescriptions) {
          j["input"]["std"] = {1, 0, 1};
        },
        "std"},
+      {[](auto& j) { j["input"]["colour"] = "hsv"; }, "hsv"},
+      {[](auto& j) { j["input"]["standardize"] = 0.5; }, "standardize"},
+      {[](auto& j) {
+         j["input"]["standardize"] = {{"mean", 0.5}, {"std", 0}};
+       },
+       "standardize"},
       {[](auto& j) { j["default_longest_side"] = "big"; }, "default_longest_side"},
       // Numbers past an int or a float (found by fuzz_architecture: undefined behaviour).
       {[](auto& j) { j["encoder"]["stem"]["kernel"] = 6.7e70; }, "kernel"},

@@ -368,24 +368,89 @@ TEST(PredictionHeads, MatchesReference) {
   }
 }
 
+// The four ways of reading pixels: RGB or luma, each as it comes or standardized per image.
+std::vector<Architecture> input_conventions() {
+  std::vector<Architecture> all;
+  for (InputColour colour : {InputColour::kRgb, InputColour::kLuma})
+    for (bool standardize : {false, true}) {
+      Architecture arch;
+      arch.input_colour = colour;
+      if (standardize) arch.input_standardization = InputStandardization{0.46f, 0.225f};
+      all.push_back(arch);
+    }
+  return all;
+}
+
+std::string input_convention_name(const Architecture& arch) {
+  return std::string(arch.input_colour == InputColour::kLuma ? "luma" : "rgb") +
+         (arch.input_standardization ? " standardized" : "");
+}
+
 TEST(InputConvert, MatchesReferenceAndZeroesPadding) {
   std::mt19937 rng(8);
-  Architecture arch;
-  for (int i = 0; i < 5; ++i) {
-    const int n = 1 + int(rng() % 3), vw = 1 + int(rng() % 40), vh = 1 + int(rng() % 30);
-    const int w = vw + int(rng() % 9), h = vh + int(rng() % 9);
-    std::vector<uint8_t> rgb(size_t(n) * vw * vh * 3);
-    for (auto& b : rgb) b = uint8_t(rng());
-    ref::Tensor want(n, 3, h, w);
-    ref::input_convert(rgb.data(), vw, vh, arch, whole(want));
-    cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rgb.size(),
-                    rgb.data());
-    const DeviceTensor dout = alloc(n, 3, h, w, Layout::kPlain, 3);
-    enqueue_input_convert(device(), drgb, vw, vh, arch, dout);
-    expect_close(download(dout, 3).data, want.data, 1e-5f, 1e-5f,
-                 "valid " + std::to_string(vw) + "x" + std::to_string(vh) + " in " +
-                     std::to_string(w) + "x" + std::to_string(h));
+  for (const Architecture& arch : input_conventions())
+    for (int i = 0; i < 5; ++i) {
+      // Up to 90 x 70: more pixels than the statistics kernel's work-group, in odd counts.
+      const int n = 1 + int(rng() % 3), vw = 1 + int(rng() % 90), vh = 1 + int(rng() % 70);
+      const int w = vw + int(rng() % 9), h = vh + int(rng() % 9);
+      std::vector<uint8_t> rgb(size_t(n) * vw * vh * 3);
+      for (auto& b : rgb) b = uint8_t(rng());
+      ref::Tensor want(n, 3, h, w);
+      ref::input_convert(rgb.data(), vw, vh, arch, whole(want));
+      cl::Buffer drgb(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rgb.size(),
+                      rgb.data());
+      const DeviceTensor dout = alloc(n, 3, h, w, Layout::kPlain, 3);
+      const ConvScratch scratch = make_conv_scratch(device(), {size_t(2) * n, 0});
+      enqueue_input_convert(device(), drgb, vw, vh, arch, dout, scratch.input);
+      expect_close(download(dout, 3).data, want.data, 1e-4f, 1e-4f,
+                   input_convention_name(arch) + ", valid " + std::to_string(vw) + "x" +
+                       std::to_string(vh) + " in " + std::to_string(w) + "x" + std::to_string(h));
+    }
+}
+
+// The reference against the conventions' definitions: luma's weights in every channel; a
+// standardized image at its target mean and spread whatever its exposure and contrast.
+TEST(InputConvert, LumaAndStandardizationFollowTheirDefinitions) {
+  std::mt19937 rng(9);
+  const int w = 23, h = 17;
+  std::vector<uint8_t> dim(size_t(w) * h * 3), bright(dim.size());
+  for (size_t i = 0; i < dim.size(); ++i) {
+    dim[i] = uint8_t(rng() % 100);
+    bright[i] = uint8_t(2 * dim[i] + 30);  // twice the contrast, brighter: the same picture
   }
+  Architecture luma;
+  luma.input_colour = InputColour::kLuma;
+  luma.input_mean = {0, 0, 0};
+  luma.input_std = {1, 1, 1};
+  ref::Tensor grey(1, 3, h, w);
+  ref::input_convert(dim.data(), w, h, luma, whole(grey));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const uint8_t* p = &dim[(size_t(y) * w + x) * 3];
+      const float want = (0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2]) / 255.f;
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(grey.at(0, c, y, x), want, 1e-6f);
+    }
+
+  Architecture standardized = luma;
+  standardized.input_standardization = InputStandardization{0.46f, 0.225f};
+  ref::Tensor a(1, 3, h, w), b(1, 3, h, w);
+  ref::input_convert(dim.data(), w, h, standardized, whole(a));
+  ref::input_convert(bright.data(), w, h, standardized, whole(b));
+  double sum = 0, squares = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      ASSERT_NEAR(a.at(0, 0, y, x), b.at(0, 0, y, x), 1e-5f) << x << "," << y;
+      sum += a.at(0, 0, y, x);
+      squares += double(a.at(0, 0, y, x)) * a.at(0, 0, y, x);
+    }
+  const double mean = sum / (w * h);
+  EXPECT_NEAR(mean, 0.46, 1e-5);
+  EXPECT_NEAR(std::sqrt(squares / (w * h) - mean * mean), 0.225, 1e-5);
+
+  // A flat image is not stretched into noise: it reads as the target mean.
+  const std::vector<uint8_t> flat(dim.size(), 77);
+  ref::input_convert(flat.data(), w, h, standardized, whole(a));
+  EXPECT_NEAR(a.at(0, 1, 5, 5), 0.46f, 1e-6f);
 }
 
 TEST(SampleOutput, MatchesReference) {

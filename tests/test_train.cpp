@@ -74,6 +74,11 @@ void expect_parity(const Model& model, int n, int h, int w, const std::string& w
     for (int c = 2; c < 5; ++c)
       for (int y = 0; y < normals.h; ++y)
         for (int x = 0; x < normals.w; ++x) n_e.push_back(normals.at(i, c, y, x));
+  // The input on its own, against the reference: a random network's outputs hardly move with
+  // their input's offset. (The engine's is overwritten by then; test_ops compares it.)
+  ref::Tensor image(n, 3, h, w);
+  ref::input_convert(rgb.data_ptr<uint8_t>(), vw, vh, model.arch, whole(image));
+  expect_close(values(outs[g.image]), image.data, 1e-5f, 1e-5f, what + " input");
   ASSERT_GT(max_abs(xi_t), 1e-3f);
   expect_close(xi_e, xi_t, 1e-4f * max_abs(xi_t), 1e-4f, what + " inverse depth");
   expect_close(conf_e, values(outs[g.depth_output].narrow(1, 1, 1)), 1e-4f, 1e-4f,
@@ -88,6 +93,15 @@ TEST(Parity, SmallArchitectureTorchMatchesEngine) {
 
 TEST(Parity, FastDepthEncoderUNetTorchMatchesEngine) {
   expect_parity(Model::random(load_arch("fastdepth-unet"), 4), 2, 64, 96, "fastdepth-unet");
+}
+
+// Both of the input's other readings at once: luma, standardized per image (two images, so that
+// each gets its own statistics).
+TEST(Parity, LumaStandardizedInputTorchMatchesEngine) {
+  Architecture arch = load_arch("fastdepth-unet");
+  arch.input_colour = InputColour::kLuma;
+  arch.input_standardization = InputStandardization{0.46f, 0.225f};
+  expect_parity(Model::random(arch, 4), 2, 64, 96, "fastdepth-unet, luma standardized");
 }
 
 TEST(Parity, MobileNetV2EncoderUNetTorchMatchesEngine) {

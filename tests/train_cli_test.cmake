@@ -88,6 +88,19 @@ run(2 ${CAMDEPTH} consistency --model ${WORK_DIR}/run/model.safetensors --data g
 run(2 ${CAMDEPTH} consistency --model ${WORK_DIR}/run/model.safetensors --data generic:${WORK_DIR}/views
     --limit 0)
 
+# A network that reads luma, standardized per image: the exported model says so, and runs.
+run(0 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views
+    --input-colour luma --standardize-input 0.46,0.225 --sizes 64x64 --batch 1 --steps 1
+    --out ${WORK_DIR}/luma --threads 2)
+run(0 ${CAMDEPTH} model info ${WORK_DIR}/luma/model.safetensors)
+if(NOT last_output MATCHES "\"colour\": \"luma\"" OR NOT last_output MATCHES "\"std\": 0.22")
+  message(FATAL_ERROR "the luma model's architecture does not say how it reads pixels:\n${last_output}")
+endif()
+run(0 ${CAMDEPTH} eval --model ${WORK_DIR}/luma/model.safetensors --data generic:${WORK_DIR}/views)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
+    --input-colour hsv)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
+    --standardize-input 0.5,0)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x --steps -3)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
     --steps 10 --until 11)

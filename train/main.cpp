@@ -1,6 +1,7 @@
 // camdepth-train: trains a CAM-Conv U-Net on rendered and/or real RGB-D data and exports a
 // model file the engine loads. Exit codes: 0 ok, 1 runtime failure, 2 usage or invalid input,
 // 3 invalid model or weights file.
+#include <cmath>
 #include <fstream>
 #include <iostream>
 
@@ -46,6 +47,34 @@ DataSource source(const std::string& spec) {
   return s;
 }
 
+// On --init-model too: the input and output conventions hold no weight, so a trained network
+// can be taught another camera or another way of reading pixels while keeping what it learnt.
+void override_conventions(const Args& a, Architecture& arch) {
+  if (a.has("focal-normalization")) {
+    if (a.get("focal-normalization") == "none")
+      arch.focal_normalization.reset();
+    else if (const double f = a.number("focal-normalization"); f > 0)
+      arch.focal_normalization = float(f);
+    else
+      throw UsageError("--focal-normalization is a focal length in px (> 0) or none");
+  }
+  if (a.has("input-colour")) {
+    const std::string c = a.get("input-colour");
+    if (c != "rgb" && c != "luma") throw UsageError("--input-colour is rgb or luma");
+    arch.input_colour = c == "luma" ? InputColour::kLuma : InputColour::kRgb;
+  }
+  if (a.has("standardize-input")) {
+    if (a.get("standardize-input") == "none") {
+      arch.input_standardization.reset();
+    } else {
+      const auto [mean, spread] = pair_of(a, "standardize-input");
+      if (!std::isfinite(mean) || !(spread > 0) || !std::isfinite(spread))
+        throw UsageError("--standardize-input needs MEAN,STD with STD > 0, or none");
+      arch.input_standardization = InputStandardization{float(mean), float(spread)};
+    }
+  }
+}
+
 int run(const Args& a) {
   Model model;
   if (a.has("init-model")) {
@@ -63,16 +92,7 @@ int run(const Args& a) {
     model = Model::random(arch, a.has("seed") ? uint64_t(a.integer("seed", 0, 1 << 30)) : 1);
     model.id = arch.name;
   }
-  // On --init-model too: the output convention holds no weight, so a trained network can be
-  // taught the canonical camera while keeping everything it learnt.
-  if (a.has("focal-normalization")) {
-    if (a.get("focal-normalization") == "none")
-      model.arch.focal_normalization.reset();
-    else if (const double f = a.number("focal-normalization"); f > 0)
-      model.arch.focal_normalization = float(f);
-    else
-      throw UsageError("--focal-normalization is a focal length in px (> 0) or none");
-  }
+  override_conventions(a, model.arch);
   if (a.has("init-encoder")) load_encoder(model, a.get("init-encoder"));
 
   TrainOptions o;
@@ -215,6 +235,16 @@ cli::Program train_program() {
        "the focal length f_n the network's output is relative "
        "to, on a fresh model or one from --init-model; none predicts metric inverse depth "
        "(the architecture's)"},
+      {"input-colour",
+       "NAME",
+       "what the network reads of a pixel, on a fresh model or one from --init-model: RGB, or "
+       "Rec. 601 luma in all three channels (the architecture's)",
+       false,
+       false,
+       {"rgb", "luma"}},
+      {"standardize-input", "MEAN,STD|none",
+       "move each image's values (0-1) to this mean and standard deviation before the "
+       "architecture's normalization; none reads them as they come (the architecture's)"},
       {"no-camconv", "", "the U-Net without CAM-Convs (the paper's ablation)"},
       {"fresh", "", "start over even where RUN_DIR has a checkpoint"},
       {"average", "DECAY",

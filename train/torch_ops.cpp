@@ -104,12 +104,26 @@ torch::Tensor channels_last(const torch::Tensor& x) {
 
 torch::Tensor input_convert(const TorchOpArgs& a) {
   const Architecture& arch = a.graph.arch;
+  torch::Tensor x = a.rgb.permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
+  if (arch.input_colour == InputColour::kLuma) {
+    const torch::Tensor weights =
+        torch::tensor({kLumaWeights[0], kLumaWeights[1], kLumaWeights[2]}).view({1, 3, 1, 1});
+    x = (x * weights).sum(1, true).expand({-1, 3, -1, -1});
+  }
+  if (const auto& z = arch.input_standardization) {
+    // Statistics of the values the network reads: one channel of a luma image, all three of RGB.
+    const torch::Tensor values = arch.input_colour == InputColour::kLuma ? x.narrow(1, 0, 1) : x;
+    const torch::Tensor mean = values.mean({1, 2, 3}, true);
+    const torch::Tensor spread =
+        (values - mean).square().mean({1, 2, 3}, true).sqrt().clamp_min(kMinStandardizedSpread);
+    x = (x - mean) * (z->std / spread) + z->mean;
+  }
   const torch::Tensor mean =
       torch::tensor({arch.input_mean[0], arch.input_mean[1], arch.input_mean[2]})
           .view({1, 3, 1, 1});
   const torch::Tensor stdv =
       torch::tensor({arch.input_std[0], arch.input_std[1], arch.input_std[2]}).view({1, 3, 1, 1});
-  const torch::Tensor x = (a.rgb.permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0 - mean) / stdv;
+  x = (x - mean) / stdv;
   return F::pad(x, F::PadFuncOptions({0, a.graph.w - x.size(3), 0, a.graph.h - x.size(2)}));
 }
 

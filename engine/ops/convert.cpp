@@ -3,8 +3,36 @@
 
 namespace camdepth {
 
+namespace {
+
+// Must match STATISTICS_GROUP in kernels/convert.cl.
+constexpr int kStatisticsGroup = 64;
+
+cl_float4 luma_argument(const Architecture& arch) {
+  if (arch.input_colour != InputColour::kLuma) return {{0.f, 0.f, 0.f, 0.f}};
+  return {{kLumaWeights[0], kLumaWeights[1], kLumaWeights[2], 1.f}};
+}
+
+}  // namespace
+
 void enqueue_input_convert(Device& d, const cl::Buffer& rgb, int valid_w, int valid_h,
-                           const Architecture& arch, const DeviceTensor& out) {
+                           const Architecture& arch, const DeviceTensor& out,
+                           const cl::Buffer& scratch) {
+  const cl_float4 luma = luma_argument(arch);
+  const auto& z = arch.input_standardization;
+  if (z) {
+    cl::Kernel& stats = d.kernel("input_statistics");
+    int a = 0;
+    stats.setArg(a++, rgb);
+    stats.setArg(a++, valid_w);
+    stats.setArg(a++, valid_h);
+    stats.setArg(a++, luma);
+    stats.setArg(a++, cl_float2{{z->mean, z->std}});
+    stats.setArg(a++, kMinStandardizedSpread);
+    stats.setArg(a++, scratch);
+    d.queue().enqueueNDRangeKernel(stats, cl::NullRange, cl::NDRange(kStatisticsGroup, out.n),
+                                   cl::NDRange(kStatisticsGroup, 1));
+  }
   cl::Kernel& k = d.kernel("input_convert");
   const cl_float4 mean = {{arch.input_mean[0], arch.input_mean[1], arch.input_mean[2], 0.f}};
   const cl_float4 inv_std = {
@@ -13,6 +41,11 @@ void enqueue_input_convert(Device& d, const cl::Buffer& rgb, int valid_w, int va
   k.setArg(a++, rgb);
   k.setArg(a++, valid_w);
   k.setArg(a++, valid_h);
+  k.setArg(a++, luma);
+  if (z)
+    k.setArg(a++, scratch);
+  else
+    k.setArg(a++, sizeof(cl_mem), nullptr);  // a null pointer: no standardization
   k.setArg(a++, mean);
   k.setArg(a++, inv_std);
   k.setArg(a++, out.buffer);
@@ -62,7 +95,12 @@ void enqueue_clear_halo(Device& d, const DeviceTensor& t) {
 const OpDef kInputConvertOp = [] {
   OpDef op{OpKind::kInputConvert, "input"};
   op.enqueue = [](const DeviceOpArgs& a) {
-    enqueue_input_convert(a.device, a.rgb, a.valid_w, a.valid_h, a.graph.arch, a.output);
+    enqueue_input_convert(a.device, a.rgb, a.valid_w, a.valid_h, a.graph.arch, a.output,
+                          a.scratch.input);
+  };
+  // Each image's gain and offset, for architectures that standardize (a few bytes, so always).
+  op.scratch = [](const Device&, const PackedConv*, const DeviceTensor& out) {
+    return ConvScratchSize{size_t(2) * out.n, 0};
   };
   op.reference = [](const ReferenceOpArgs& a) {
     ref::input_convert(a.rgb, a.valid_w, a.valid_h, a.graph.arch, a.output);

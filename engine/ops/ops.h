@@ -115,8 +115,10 @@ void enqueue_camconv_maps(Device& d, const cl::Buffer& intrinsics, int full_w, i
 // depth_scale: one float per sample (f_n / f, or 1).
 void enqueue_heads(Device& d, const DeviceTensor& raw, const cl::Buffer& depth_scale, bool softplus,
                    bool normals, const DeviceTensor& out);
+// scratch: at least 2 floats per image (each one's gain and offset where arch standardizes).
 void enqueue_input_convert(Device& d, const cl::Buffer& rgb, int valid_w, int valid_h,
-                           const Architecture& arch, const DeviceTensor& out);
+                           const Architecture& arch, const DeviceTensor& out,
+                           const cl::Buffer& scratch);
 // Writes the floats of sample n to dst: planar [channels][out_h][out_w], or interleaved
 // [out_h][out_w][channels].
 void enqueue_sample_output(Device& d, const DeviceTensor& src, int n, int c0, int channels,

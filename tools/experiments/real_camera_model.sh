@@ -15,6 +15,7 @@
 #        [--init-model MODEL] [--lr LR] [--schedule cosine|constant|step]
 #        [--depth-loss inverse|log] [--sun3d-fragment 1|2] [--steps N]
 #        [--pretrained-encoder] [--freeze-encoder] [--colour-augment P]
+#        [--input-colour rgb|luma] [--standardize-input MEAN,STD|none]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
 # ImageNet MobileNetV2 encoder instead, its skips rescaled to unit standard deviation (--skip-std 1).
@@ -46,6 +47,9 @@
 # --freeze-encoder: the encoder keeps the weights it starts with; only the decoder and the
 # CAM-Convs train (camdepth-train --freeze-encoder). --colour-augment P: a share P of the
 # samples get random brightness, contrast and saturation (camdepth-train --colour-augment).
+# --input-colour luma: the network reads Rec. 601 luma instead of RGB; --standardize-input
+# MEAN,STD: each image's values are moved to this mean and spread first (camdepth-train's
+# options of the same names; the architecture's, or the initial model's, by default).
 # Every 500 steps the checkpoint is validated on the held-out real sources (all four with
 # --renders-only) and the log gets their abs.rel (camdepth plot-training draws the curves).
 # Needs ../shared (the pretrained FastDepth file and the real frames); CAMDEPTH_SHARED_DIR
@@ -60,7 +64,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-until=() focal=() depth_loss=() freeze=() colour=() pretrained_encoder=0 init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
+until=() focal=() depth_loss=() freeze=() colour=() input_reading=() pretrained_encoder=0 init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 renders=2 fragment="" renders_only=0
 while [[ $# -gt 0 ]]; do
@@ -99,6 +103,9 @@ while [[ $# -gt 0 ]]; do
     --pretrained-encoder) pretrained_encoder=1 ;;
     --freeze-encoder) freeze=(--freeze-encoder) ;;
     --colour-augment) colour=(--colour-augment "${2:?--colour-augment needs a probability}"); shift ;;
+    --input-colour) input_reading+=(--input-colour "${2:?--input-colour needs rgb or luma}"); shift ;;
+    --standardize-input)
+      input_reading+=(--standardize-input "${2:?--standardize-input needs MEAN,STD or none}"); shift ;;
     --no-photos) photos=0 ;;
     *) echo "real_camera_model.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -142,7 +149,7 @@ elif [[ $renders_only == 1 ]]; then
     --validate "realsense-f200=generic:$real/realsense_f200_apc")
 fi
 if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
-"$bin/camdepth-train" "${start[@]}" "${freeze[@]}" "${colour[@]}" "${focal[@]}" "${depth_loss[@]}" \
+"$bin/camdepth-train" "${start[@]}" "${freeze[@]}" "${colour[@]}" "${input_reading[@]}" "${focal[@]}" "${depth_loss[@]}" \
   "${render_data[@]}" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range "$scale_range" --render-augment "$render_augment" --lr "$lr" --warmup 200 --schedule "$schedule" \
