@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -60,7 +61,16 @@ double max_difference(const std::vector<float>& got, const std::vector<float>& w
   return diff / std::max(scale, 1e-12);
 }
 
-std::string name_of(const NetworkRun& r) { return r.model->arch.name; }
+bool is_model_file(const std::string& net) {
+  const std::string ext = ".safetensors";
+  return net.size() > ext.size() && net.compare(net.size() - ext.size(), ext.size(), ext) == 0;
+}
+
+// A model file's rows go by its file name: fine-tunes of one architecture share its name.
+std::string name_of(const NetworkRun& r) {
+  if (!is_model_file(r.config.arch)) return r.model->arch.name;
+  return std::filesystem::path(r.config.arch).stem().string();
+}
 
 }  // namespace
 
@@ -70,6 +80,8 @@ std::shared_ptr<const Model> model_for(const std::string& arch) {
   if (m) return m;
   if (arch == "shipped") {
     m = std::make_shared<Model>(Model::load(shipped_model_path()));
+  } else if (is_model_file(arch)) {
+    m = std::make_shared<Model>(Model::load(arch));
   } else {
     std::ifstream in(std::string(CAMDEPTH_SOURCE_DIR) + "/models/arch/" + arch + ".json");
     if (!in) throw std::runtime_error("no architecture models/arch/" + arch + ".json");

@@ -5,8 +5,8 @@
 //                    [--sizes WxH,...] [--no-layers] [--layers-at NxWxH] [--write FILE]
 //
 // Whole networks: the shipped model ("shipped", its trained weights), the previous camdepth-small
-// and a ResNet-50 encoder (models/arch/*.json; --nets picks some, "shipped" or an architecture's
-// file name; random weights: speed does not depend on them), batch 1
+// and a ResNet-50 encoder (models/arch/*.json; --nets picks some, "shipped", an architecture's
+// file name, random weights: speed does not depend on them, or a model file's path), batch 1
 // and 4, at 256x192, 320x320 and 640x480 or --sizes (--quick: the shipped model at 256x192 only),
 // median of N runs after a warm-up run. The engine enqueues each run whole on one in-order queue
 // and waits once. --compare runs the same graph and weights through libtorch (see torch_runner.h),
