@@ -128,6 +128,14 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-
 if(NOT last_output MATCHES "--depth-loss is inverse or log")
   message(FATAL_ERROR "an unknown --depth-loss was not refused:\n${last_output}")
 endif()
+# --input-colour and --standardize-input reach the fine-tuned architecture.
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/finetune-luma --tiny
+    --renders-only --init-model ${WORK_DIR}/finetune-source.safetensors --input-colour luma
+    --standardize-input 0.45,0.22 --lr 1e-4)
+run(0 ${BIN_DIR}/camdepth model info ${WORK_DIR}/finetune-luma/model.safetensors)
+if(NOT last_output MATCHES "\"colour\": \"luma\"" OR NOT last_output MATCHES "\"std\": 0.21")
+  message(FATAL_ERROR "real_camera_model.sh's input readings did not reach the model:\n${last_output}")
+endif()
 # A fine-tune with FastDepth's own encoder, kept fixed: the encoder leaves it bit for bit as
 # FastDepth's file has it while the decoder moves off the model it started from;
 # --pretrained-encoder without a model to start from is refused.
