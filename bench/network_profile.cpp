@@ -62,8 +62,7 @@ double max_difference(const std::vector<float>& got, const std::vector<float>& w
 }
 
 bool is_model_file(const std::string& net) {
-  const std::string ext = ".safetensors";
-  return net.size() > ext.size() && net.compare(net.size() - ext.size(), ext.size(), ext) == 0;
+  return std::filesystem::path(net).extension() == ".safetensors";
 }
 
 // A model file's rows go by its file name: fine-tunes of one architecture share its name.

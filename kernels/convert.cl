@@ -17,12 +17,12 @@ __kernel __attribute__((reqd_work_group_size(STATISTICS_GROUP, 1, 1))) void inpu
   const int l = get_local_id(0), n = get_group_id(1);
   const size_t pixels = (size_t)valid_w * valid_h;
   __global const uchar* image = rgb + (size_t)n * pixels * 3;
+  const bool grey = luma.w != 0.0f;  // one value per pixel, not three
   float sum = 0.0f, squares = 0.0f;
   for (size_t i = l; i < pixels; i += STATISTICS_GROUP) {
     const float3 v = pixel_value(image + i * 3, luma) - 0.5f;
-    const float s = luma.w != 0.0f ? v.x : v.x + v.y + v.z;
-    sum += s;
-    squares += luma.w != 0.0f ? v.x * v.x : dot(v, v);
+    sum += grey ? v.x : v.x + v.y + v.z;
+    squares += grey ? v.x * v.x : dot(v, v);
   }
   __local float sums[STATISTICS_GROUP], square_sums[STATISTICS_GROUP];
   sums[l] = sum;
@@ -36,7 +36,7 @@ __kernel __attribute__((reqd_work_group_size(STATISTICS_GROUP, 1, 1))) void inpu
     barrier(CLK_LOCAL_MEM_FENCE);
   }
   if (l != 0) return;
-  const float count = (float)pixels * (luma.w != 0.0f ? 1.0f : 3.0f);
+  const float count = (float)pixels * (grey ? 1.0f : 3.0f);
   const float centred_mean = sums[0] / count;
   const float variance = fmax(square_sums[0] / count - centred_mean * centred_mean, 0.0f);
   const float gain = target.y / fmax(sqrt(variance), min_spread);

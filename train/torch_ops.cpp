@@ -113,10 +113,13 @@ torch::Tensor input_convert(const TorchOpArgs& a) {
   if (const auto& z = arch.input_standardization) {
     // Statistics of the values the network reads: one channel of a luma image, all three of RGB.
     const torch::Tensor values = arch.input_colour == InputColour::kLuma ? x.narrow(1, 0, 1) : x;
-    const torch::Tensor mean = values.mean({1, 2, 3}, true);
-    const torch::Tensor spread =
-        (values - mean).square().mean({1, 2, 3}, true).sqrt().clamp_min(kMinStandardizedSpread);
-    x = (x - mean) * (z->std / spread) + z->mean;
+    const torch::Tensor image_mean = values.mean({1, 2, 3}, true);
+    const torch::Tensor spread = (values - image_mean)
+                                     .square()
+                                     .mean({1, 2, 3}, true)
+                                     .sqrt()
+                                     .clamp_min(kMinStandardizedSpread);
+    x = (x - image_mean) * (z->std / spread) + z->mean;
   }
   const torch::Tensor mean =
       torch::tensor({arch.input_mean[0], arch.input_mean[1], arch.input_mean[2]})
