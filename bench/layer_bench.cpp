@@ -69,6 +69,13 @@ BENCHMARK(BM_Conv)
     ->Args({256, 256, 3, 40, 30, 0})
     ->Args({256, 256, 3, 40, 30, 1})
     ->Args({64, 256, 1, 80, 60, 0})
+    // The point-wise convolutions of the FastDepth-encoder U-Net at 320x256.
+    ->Args({16, 56, 1, 160, 128, 0})
+    ->Args({56, 88, 1, 80, 64, 0})
+    ->Args({88, 120, 1, 80, 64, 0})
+    ->Args({120, 144, 1, 40, 32, 0})
+    ->Args({272, 288, 1, 20, 16, 0})
+    ->Args({408, 376, 1, 20, 16, 0})
     // The shipped model's finest levels at 640x480, inputs whose last block is part-used
     // (38 = 32 + 6 maps, 66 = 32 + 32 + a 2-channel prediction, 69 = ... + 5).
     ->Args({38, 32, 3, 320, 240, 0})
@@ -126,6 +133,8 @@ BENCHMARK(BM_Depthwise)
     ->Args({408, 3, 1, 20, 16})
     ->Args({56, 5, 1, 112, 112})
     ->Args({120, 5, 1, 56, 56})
+    // Next to nothing to compute: the cost of a launch in a queue of launches.
+    ->Args({16, 3, 1, 8, 8})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

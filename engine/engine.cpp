@@ -77,8 +77,7 @@ Executor& Engine::plan_for(int n, int h, int w) const {
   const Graph graph = build_graph(model_.arch, n, h, w);
   std::unique_ptr<Executor> ex;
   if (largest && largest_n > n) {
-    ex =
-        std::make_unique<Executor>(*device_, graph, *weights_, true, largest->activation_buffers());
+    ex = std::make_unique<Executor>(*device_, graph, *weights_, true, largest);
   } else {
     ex = std::make_unique<Executor>(*device_, graph, *weights_);
     plans_.erase(std::remove_if(plans_.begin(), plans_.end(),

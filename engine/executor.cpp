@@ -1,6 +1,8 @@
 #include "engine/executor.h"
 
 #include <algorithm>
+#include <atomic>
+#include <tuple>
 
 #include "engine/error.h"
 #include "engine/ops/op.h"
@@ -41,9 +43,12 @@ PackedWeights pack_weights(Device& d, const Graph& g,
 }
 
 Executor::Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers,
-                   const std::vector<cl::Buffer>& reuse)
+                   const Executor* share_with)
     : device_(d), graph_(g), weights_(weights) {
-  plan(share_buffers, reuse);
+  static std::atomic<uint64_t> next_id{1};
+  id_ = next_id++;
+  last_run_ = share_with ? share_with->last_run_ : std::make_shared<uint64_t>(0);
+  plan(share_buffers, share_with ? share_with->slots_ : std::vector<cl::Buffer>{});
 }
 
 void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
@@ -77,14 +82,22 @@ void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
   last[graph_.normals_output] = end;
   if (!share_buffers) std::fill(last.begin(), last.end(), end);
   clear_before_.assign(graph_.nodes.size(), {});
+  clear_pending_.assign(graph_.nodes.size(), 1);
   for (size_t t = 0; t < count; ++t)
     if (first[t] >= 0 && halo_[t] > 0) clear_before_[first[t]].push_back(static_cast<int>(t));
 
-  // Greedy best-fit reuse of buffers.
+  // Greedy best-fit reuse of buffers. A buffer holding tensors with a halo holds only tensors
+  // of their plane geometry (see last_run_); tensors without one share among themselves.
+  using Geometry = std::tuple<Layout, int, int, int>;
+  auto geometry = [&](size_t t) {
+    if (halo_[t] == 0) return Geometry{Layout::kPlain, 0, 0, 0};
+    return Geometry{tensors[t].layout, tensors[t].h, tensors[t].w, halo_[t]};
+  };
   struct Slot {
     cl::Buffer buffer;
     size_t bytes;
     bool busy;
+    Geometry geometry;
   };
   std::vector<Slot> slots;
   std::vector<int> slot_of(count, -1);
@@ -97,12 +110,12 @@ void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
       if (spare[i].second >= bytes && (fit < 0 || spare[i].second < spare[fit].second))
         fit = static_cast<int>(i);
     if (fit >= 0) {
-      Slot s{spare[fit].first, spare[fit].second, false};
+      Slot s{spare[fit].first, spare[fit].second, false, {}};
       spare.erase(spare.begin() + fit);
       return s;
     }
     device_bytes_ += bytes;
-    return {cl::Buffer(device_.context(), CL_MEM_READ_WRITE, bytes), bytes, false};
+    return {cl::Buffer(device_.context(), CL_MEM_READ_WRITE, bytes), bytes, false, {}};
   };
   buffer_of_.resize(count);
   for (int i = 0; i < end; ++i) {
@@ -111,12 +124,13 @@ void Executor::plan(bool share_buffers, const std::vector<cl::Buffer>& reuse) {
       const size_t bytes = whole(static_cast<int>(t)).floats() * sizeof(float);
       int best = -1;
       for (size_t s = 0; s < slots.size(); ++s)
-        if (!slots[s].busy && slots[s].bytes >= bytes &&
+        if (!slots[s].busy && slots[s].geometry == geometry(t) && slots[s].bytes >= bytes &&
             (best < 0 || slots[s].bytes < slots[best].bytes))
           best = static_cast<int>(s);
       if (best < 0) {
         slots.push_back(new_slot(bytes));
         best = static_cast<int>(slots.size()) - 1;
+        slots[best].geometry = geometry(t);
       }
       slots[best].busy = true;
       slot_of[t] = best;
@@ -205,11 +219,16 @@ void Executor::set_inputs(const cl::Buffer& rgb, int valid_w, int valid_h,
   rgb_ = rgb;
   valid_w_ = valid_w;
   valid_h_ = valid_h;
+  if (*last_run_ != id_) clear_pending_.assign(graph_.nodes.size(), 1);
+  *last_run_ = id_;
 }
 
 void Executor::enqueue_node(size_t i) {
   const Node& nd = graph_.nodes[i];
-  for (int t : clear_before_[i]) enqueue_clear_halo(device_, whole(t));
+  if (clear_pending_[i]) {
+    for (int t : clear_before_[i]) enqueue_clear_halo(device_, whole(t));
+    clear_pending_[i] = 0;
+  }
   const OpDef& op = op_def(nd.kind);
   DeviceTensor residual;
   if (nd.residual.tensor >= 0) residual = view(nd.residual);

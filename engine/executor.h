@@ -2,6 +2,7 @@
 // Runs a graph on an OpenCL device. Built once per input shape: tensor layouts, halos and
 // buffers are planned here (buffers shared between tensors whose lifetimes do not overlap),
 // then every run enqueues the whole network on the device's in-order queue.
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -25,11 +26,10 @@ std::vector<int> physical_channels(const Graph& g, View v);
 class Executor {
  public:
   // share_buffers = false gives every tensor its own buffer, so that tests can inspect each
-  // intermediate result after a run. reuse: activation buffers of another executor that never
-  // runs at the same time as this one (the same engine); big enough ones are taken instead of
-  // allocating.
+  // intermediate result after a run. share_with: another executor that never runs at the same
+  // time as this one (the same engine); its big enough buffers are taken instead of allocating.
   Executor(Device& d, const Graph& g, const PackedWeights& weights, bool share_buffers = true,
-           const std::vector<cl::Buffer>& reuse = {});
+           const Executor* share_with = nullptr);
   // Enqueues the network for rgb (n images of valid_w x valid_h, interleaved, already on the
   // device) and per-sample network intrinsics. Does not wait.
   void enqueue(const cl::Buffer& rgb, int valid_w, int valid_h, const std::vector<Intrinsics>& k);
@@ -41,7 +41,6 @@ class Executor {
   const Graph& graph() const { return graph_; }
   DeviceTensor tensor(int id) const { return whole(id); }
   size_t device_bytes() const { return device_bytes_; }  // allocated by this executor
-  const std::vector<cl::Buffer>& activation_buffers() const { return slots_; }
 
  private:
   DeviceTensor whole(int id) const;
@@ -59,6 +58,14 @@ class Executor {
   // Tensors whose halo is cleared just before node i runs: their first producer. Earlier
   // would be wrong, since the buffer may still hold a previous tensor's data.
   std::vector<std::vector<int>> clear_before_;
+  // A buffer is shared only by tensors of one plane geometry (layout, size, halo), and kernels
+  // store only inside a tensor's interior, so once cleared the halos stay zero from run to run:
+  // they are cleared again only when another executor has run in the same buffers since
+  // (last_run_, shared with share_with) or this one has not run yet. Each clear is a kernel
+  // launch, and a launch costs about as much as a small layer.
+  std::shared_ptr<uint64_t> last_run_;
+  uint64_t id_ = 0;
+  std::vector<char> clear_pending_;  // per node, for this run
   cl::Buffer intrinsics_, depth_scale_;
   ConvScratch scratch_;  // what the ops ask for (OpDef::scratch), shared by all nodes
   cl::Buffer rgb_;
