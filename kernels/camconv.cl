@@ -17,10 +17,14 @@ inline float interpolated_atan(float xf, int full_size, float c, float f) {
 
 // The maps are separable: nc_x, fov_x, cc_x depend on the column only, the y maps on the row.
 // First one (nc, fov, cc) triple per level column or row and sample, so atan runs w + h
-// times instead of 2 w h; then the 2-D kernel only gathers.
-__kernel void camconv_axis_table(__global const float4* intrinsics, int full_size, int level_size,
-                                 int axis, __global float4* table, int table_offset) {
-  const int j = get_global_id(0), n = get_global_id(1);
+// times instead of 2 w h; then the 2-D kernel only gathers. Both axes in one launch (axis:
+// the third index), since a launch costs more than either table.
+__kernel void camconv_axis_tables(__global const float4* intrinsics, int full_w, int full_h,
+                                  int level_w, int level_h, __global float4* table, int y_offset) {
+  const int j = get_global_id(0), n = get_global_id(1), axis = get_global_id(2);
+  const int level_size = axis == 0 ? level_w : level_h;
+  const int full_size = axis == 0 ? full_w : full_h;
+  const int table_offset = axis == 0 ? 0 : y_offset;
   if (j >= level_size) return;
   const float4 k = intrinsics[n];
   const float c = axis == 0 ? k.z : k.w, f = axis == 0 ? k.x : k.y;

@@ -7,10 +7,30 @@
 
 #define DPIX 4
 
+// Input channel ci of the current block into both phases' accumulators.
+#define DECONV_CHANNEL(ci)                                                          \
+  {                                                                                 \
+    float xv[DPIX + 2];                                                             \
+    _Pragma("unroll") for (int q = 0; q < DPIX + 2; ++q) xv[q] = ip[q * 16 + (ci)]; \
+    _Pragma("unroll") for (int kx = 0; kx < 4; ++kx) {                              \
+      const int px = 1 - (kx & 1), tx = kx >> 1;                                    \
+      const float16 w0 = wp[((ci)*4 + kx) * COB];                                   \
+      const float16 w1 = COB > 1 ? wp[((ci)*4 + kx) * COB + 1] : (float16)(0.0f);   \
+      _Pragma("unroll") for (int p = 0; p < DPIX; ++p) {                            \
+        const float16 x = (float16)(xv[p + px - tx + 1]);                           \
+        acc[px][0][p] = fma(x, w0, acc[px][0][p]);                                  \
+        if (COB > 1) acc[px][1][p] = fma(x, w1, acc[px][1][p]);                     \
+      }                                                                             \
+    }                                                                               \
+  }
+
+// LANES: the input's last block has only last_lanes used lanes (a 2- or 5-channel
+// prediction), and the loop over its channels stops there.
 inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w, int in_halo,
                         int in_cb0, int cin_blocks, __global const float* wt,
                         __global const float* bias, __global float* out, int out_cbt, int out_halo,
-                        int out_cb0, int act, float slope, int groups, const int COB) {
+                        int out_cb0, int act, float slope, int groups, int last_lanes,
+                        const int COB, const int LANES) {
   const int mx0 = get_global_id(0) * DPIX;
   const int oy = get_global_id(1);
   const int n = get_global_id(2) / groups;
@@ -29,29 +49,18 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
   __global const float16* wg =
       (__global const float16*)wt + (size_t)g * cin_blocks * 4 * 16 * 4 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
+    const int lanes = LANES && cb == cin_blocks - 1 ? last_lanes : 16;
     for (int ty = 0; ty < 2; ++ty) {
       const int ky = 1 - py + 2 * ty;
       const int iy = my + py - ty;
       __global const float* ip =
           in + blocked_index(n, in_cb0 + cb, iy, mx0 - 1, in_cbt, in_h, in_w, in_halo);
       __global const float16* wp = wg + ((size_t)cb * 4 + ky) * 16 * 4 * COB;
+      if (lanes == 16) {
 #pragma unroll
-      for (int ci = 0; ci < 16; ++ci) {
-        float xv[DPIX + 2];
-#pragma unroll
-        for (int q = 0; q < DPIX + 2; ++q) xv[q] = ip[q * 16 + ci];
-#pragma unroll
-        for (int kx = 0; kx < 4; ++kx) {
-          const int px = 1 - (kx & 1), tx = kx >> 1;
-          const float16 w0 = wp[(ci * 4 + kx) * COB];
-          const float16 w1 = COB > 1 ? wp[(ci * 4 + kx) * COB + 1] : (float16)(0.0f);
-#pragma unroll
-          for (int p = 0; p < DPIX; ++p) {
-            const float16 x = (float16)(xv[p + px - tx + 1]);
-            acc[px][0][p] = fma(x, w0, acc[px][0][p]);
-            if (COB > 1) acc[px][1][p] = fma(x, w1, acc[px][1][p]);
-          }
-        }
+        for (int ci = 0; ci < 16; ++ci) DECONV_CHANNEL(ci)
+      } else {
+        for (int ci = 0; ci < lanes; ++ci) DECONV_CHANNEL(ci)
       }
     }
   }
@@ -79,10 +88,12 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
 #define DECONV_ARGS                                                                              \
   __global const float *in, int in_cbt, int in_h, int in_w, int in_halo, int in_cb0,             \
       int cin_blocks, __global const float *wt, __global const float *bias, __global float *out, \
-      int out_cbt, int out_halo, int out_cb0, int act, float slope, int groups
+      int out_cbt, int out_halo, int out_cb0, int act, float slope, int groups, int last_lanes
 #define DECONV_PASS                                                                               \
   in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_halo, out_cb0, \
-      act, slope, groups
+      act, slope, groups, last_lanes
 
-__kernel void deconv4x4s2_co32(DECONV_ARGS) { deconv_tile(DECONV_PASS, 2); }
-__kernel void deconv4x4s2_co16(DECONV_ARGS) { deconv_tile(DECONV_PASS, 1); }
+__kernel void deconv4x4s2_co32(DECONV_ARGS) { deconv_tile(DECONV_PASS, 2, 0); }
+__kernel void deconv4x4s2_co16(DECONV_ARGS) { deconv_tile(DECONV_PASS, 1, 0); }
+// The prediction up-convolutions: 2 or 5 channels in one block, so most lanes are empty.
+__kernel void deconv4x4s2_co16_lanes(DECONV_ARGS) { deconv_tile(DECONV_PASS, 1, 1); }

@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include "engine/ops/op.h"
 #include "engine/ops/ops.h"
 
@@ -10,16 +12,16 @@ size_t camconv_scratch_bytes(const DeviceTensor& out) {
 void enqueue_camconv_maps(Device& d, const cl::Buffer& intrinsics, int full_w, int full_h,
                           const cl::Buffer& scratch, const DeviceTensor& out) {
   const int y_offset = out.n * out.w;  // in float4 elements: the y table follows the x table
-  cl::Kernel& axis = d.kernel("camconv_axis_table");
-  for (int a = 0; a < 2; ++a) {
-    axis.setArg(0, intrinsics);
-    axis.setArg(1, a == 0 ? full_w : full_h);
-    axis.setArg(2, a == 0 ? out.w : out.h);
-    axis.setArg(3, a);
-    axis.setArg(4, scratch);
-    axis.setArg(5, a == 0 ? 0 : y_offset);
-    d.launch(axis, cl::NDRange(a == 0 ? out.w : out.h, out.n));
-  }
+  cl::Kernel& axes = d.kernel("camconv_axis_tables");
+  int a = 0;
+  axes.setArg(a++, intrinsics);
+  axes.setArg(a++, full_w);
+  axes.setArg(a++, full_h);
+  axes.setArg(a++, out.w);
+  axes.setArg(a++, out.h);
+  axes.setArg(a++, scratch);
+  axes.setArg(a++, y_offset);
+  d.launch(axes, cl::NDRange(std::max(out.w, out.h), out.n, 2));
   cl::Kernel& k = d.kernel("camconv_maps");
   int i = 0;
   k.setArg(i++, scratch);

@@ -56,6 +56,20 @@ std::vector<float> padded_bias(const ConvWeights& w, int cout) {
   return b;
 }
 
+// A segment's channels fill its blocks from lane 0, so a block's used lanes end at its last
+// mapped channel. Plain inputs have no blocks.
+void count_edge_lanes(PackedConv& c, const std::vector<int>& input_channels) {
+  if (c.plain_input || input_channels.empty()) return;
+  auto used = [&](int block) {
+    int lanes = 0;
+    for (int l = 0; l < 16; ++l)
+      if (input_channels[size_t(block) * 16 + l] >= 0) lanes = l + 1;
+    return lanes;
+  };
+  c.first_lanes = used(0);
+  c.last_lanes = used(static_cast<int>(input_channels.size()) / 16 - 1);
+}
+
 namespace {
 
 void choose_tiling(PackedConv& c) {
@@ -82,20 +96,6 @@ PackedConv pack_few_outputs(Device& d, PackedConv c, const ConvWeights& w,
   c.weights = upload_constant(d, packed);
   c.bias = upload_constant(d, padded_bias(w, c.cout));
   return c;
-}
-
-// A segment's channels fill its blocks from lane 0, so a block's used lanes end at its last
-// mapped channel. Plain inputs have no blocks.
-void count_edge_lanes(PackedConv& c, const std::vector<int>& input_channels) {
-  if (c.plain_input || input_channels.empty()) return;
-  auto used = [&](int block) {
-    int lanes = 0;
-    for (int l = 0; l < 16; ++l)
-      if (input_channels[size_t(block) * 16 + l] >= 0) lanes = l + 1;
-    return lanes;
-  };
-  c.first_lanes = used(0);
-  c.last_lanes = used(static_cast<int>(input_channels.size()) / 16 - 1);
 }
 
 bool winograd_applies(const PackedConv& c) {

@@ -17,6 +17,7 @@ PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
   c.out_per_item = blocks % 2 == 0 ? 2 : 1;
   c.groups = blocks / c.out_per_item;
   const int cob = c.out_per_item;
+  count_edge_lanes(c, input_channels);
   const int phys = static_cast<int>(input_channels.size());
   // [group][cin/16][4 ky][16 ci][4 kx][cob*16 co] from PyTorch's [cin][cout][4][4].
   std::vector<float> packed(size_t(c.groups) * phys * 16 * cob * 16, 0.f);
@@ -44,7 +45,13 @@ PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
 void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
                     Activation act, float slope) {
   if (in.halo < 1) fail(ErrorKind::kDevice, "up-convolution input needs a one-pixel halo");
-  cl::Kernel& k = d.kernel(c.out_per_item == 2 ? "deconv4x4s2_co32" : "deconv4x4s2_co16");
+  // A part-used last block (a prediction's 2 or 5 channels) stops the channel loop at its last
+  // lane: the 2-channel up-convolution at the finest level took 0.27 of the 15.9 ms of the
+  // FastDepth U-Net at 320x256 multiplying empty lanes.
+  const bool lanes = c.out_per_item == 1 && c.last_lanes < 16;
+  cl::Kernel& k = d.kernel(c.out_per_item == 2 ? "deconv4x4s2_co32"
+                           : lanes             ? "deconv4x4s2_co16_lanes"
+                                               : "deconv4x4s2_co16");
   int a = 0;
   k.setArg(a++, in.buffer);
   k.setArg(a++, in.total);
@@ -62,6 +69,7 @@ void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, cons
   k.setArg(a++, static_cast<int>(act));
   k.setArg(a++, slope);
   k.setArg(a++, c.groups);
+  k.setArg(a++, c.last_lanes);
   constexpr int kPositions = 4;  // DPIX in deconv.cl
   d.launch(k, cl::NDRange((in.w + kPositions - 1) / kPositions, out.h, size_t(out.n) * c.groups));
 }

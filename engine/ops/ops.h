@@ -83,6 +83,8 @@ void enqueue_conv(Device& d, const PackedConv& c, const DeviceTensor& in, const 
 // Shared by the families' packing: a read-only device copy, and the bias padded with zeros to
 // whole channel blocks.
 cl::Buffer upload_constant(Device& d, const std::vector<float>& v);
+// Sets c.first_lanes and c.last_lanes from a blocked input's channel map (plain: unchanged).
+void count_edge_lanes(PackedConv& c, const std::vector<int>& input_channels);
 std::vector<float> padded_bias(const ConvWeights& w, int cout);
 // A tensor's (buffer, total, h, w, halo, offset) as six kernel arguments from `arg` on; returns
 // the next argument's index.
