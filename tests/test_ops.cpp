@@ -1,5 +1,6 @@
 // Every OpenCL kernel against its plain C++ reference, on random shapes with odd sizes that
 // are not multiples of any work-group or tile size. Fixed seeds; parameters in every message.
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -55,6 +56,9 @@ std::vector<ConvCase> conv_cases(bool plain) {
   out.push_back({1, 3, 32, 16, 22, 3, 2, Activation::kRelu6, false, 0, 1});
   out.push_back({2, plain ? 3 : 21, 40, 13, 9, 3, 2, Activation::kRelu6, !plain, 0, 1});
   out.push_back({1, plain ? 2 : 37, 16, 7, 12, 5, 2, Activation::kNone, false, 1, 1});
+  // Point-wise convolutions of 5 and 17 output blocks (80, 272: one block per work-item).
+  out.push_back({1, plain ? 3 : 37, 80, 5, 11, 1, 1, Activation::kRelu6, !plain});
+  out.push_back({2, plain ? 3 : 64, 272, 3, 9, 1, 1, Activation::kRelu, false});
   return out;
 }
 
@@ -115,6 +119,14 @@ void run_conv_case(const ConvCase& c, bool plain,
   const ConvScratch scratch = make_conv_scratch(device(), conv_scratch_size(device(), p, dout));
   enqueue_conv(device(), p, din, dout, c.residual ? &dres : nullptr, c.act, 0.1f, &scratch);
   expect_close(download(dout, c.cout).data, want.data, 1e-3f, 1e-4f, c.str());
+  // The blocks beside the view (another segment of a concatenation) keep what they held.
+  for (int beside : {dout.offset - 1, dout.offset + dout.span}) {
+    DeviceTensor other = dout;
+    other.offset = beside;
+    other.span = 1;
+    for (float v : download(other, 16).data)
+      ASSERT_TRUE(std::isnan(v)) << c.str() << ": block " << beside << " was written";
+  }
 }
 
 TEST(OpRegistry, EveryKindHasOneCompleteRecord) {
