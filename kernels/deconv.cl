@@ -24,13 +24,13 @@
     }                                                                               \
   }
 
-// LANES: the input's last block has only last_lanes used lanes (a 2- or 5-channel
-// prediction), and the loop over its channels stops there.
+// EDGES: the input's first and last blocks may be part-used (see block_lanes), and the loops
+// over their channels stop at their last used lane.
 inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w, int in_halo,
                         int in_cb0, int cin_blocks, __global const float* wt,
                         __global const float* bias, __global float* out, int out_cbt, int out_halo,
-                        int out_cb0, int act, float slope, int groups, int last_lanes,
-                        const int COB, const int LANES) {
+                        int out_cb0, int act, float slope, int groups, int first_lanes,
+                        int last_lanes, const int COB, const int EDGES) {
   const int mx0 = get_global_id(0) * DPIX;
   const int oy = get_global_id(1);
   const int n = get_global_id(2) / groups;
@@ -49,7 +49,7 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
   __global const float16* wg =
       (__global const float16*)wt + (size_t)g * cin_blocks * 4 * 16 * 4 * COB;
   for (int cb = 0; cb < cin_blocks; ++cb) {
-    const int lanes = LANES && cb == cin_blocks - 1 ? last_lanes : 16;
+    const int lanes = EDGES ? block_lanes(cb, cin_blocks, first_lanes, last_lanes) : 16;
     for (int ty = 0; ty < 2; ++ty) {
       const int ky = 1 - py + 2 * ty;
       const int iy = my + py - ty;
@@ -88,12 +88,13 @@ inline void deconv_tile(__global const float* in, int in_cbt, int in_h, int in_w
 #define DECONV_ARGS                                                                              \
   __global const float *in, int in_cbt, int in_h, int in_w, int in_halo, int in_cb0,             \
       int cin_blocks, __global const float *wt, __global const float *bias, __global float *out, \
-      int out_cbt, int out_halo, int out_cb0, int act, float slope, int groups, int last_lanes
+      int out_cbt, int out_halo, int out_cb0, int act, float slope, int groups, int first_lanes, \
+      int last_lanes
 #define DECONV_PASS                                                                               \
   in, in_cbt, in_h, in_w, in_halo, in_cb0, cin_blocks, wt, bias, out, out_cbt, out_halo, out_cb0, \
-      act, slope, groups, last_lanes
+      act, slope, groups, first_lanes, last_lanes
 
 __kernel void deconv4x4s2_co32(DECONV_ARGS) { deconv_tile(DECONV_PASS, 2, 0); }
 __kernel void deconv4x4s2_co16(DECONV_ARGS) { deconv_tile(DECONV_PASS, 1, 0); }
 // The prediction up-convolutions: 2 or 5 channels in one block, so most lanes are empty.
-__kernel void deconv4x4s2_co16_lanes(DECONV_ARGS) { deconv_tile(DECONV_PASS, 1, 1); }
+__kernel void deconv4x4s2_co16_edges(DECONV_ARGS) { deconv_tile(DECONV_PASS, 1, 1); }

@@ -45,12 +45,13 @@ PackedConv pack_deconv(Device& d, const ConvWeights& w, int cin, int cout,
 void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, const DeviceTensor& out,
                     Activation act, float slope) {
   if (in.halo < 1) fail(ErrorKind::kDevice, "up-convolution input needs a one-pixel halo");
-  // A part-used last block (a prediction's 2 or 5 channels) stops the channel loop at its last
-  // lane: the 2-channel up-convolution at the finest level took 0.27 of the 15.9 ms of the
-  // FastDepth U-Net at 320x256 multiplying empty lanes.
-  const bool lanes = c.out_per_item == 1 && c.last_lanes < 16;
+  // Part-used input blocks (a prediction's 2 or 5 channels) stop the channel loop at their
+  // last lane, as in the convolutions: the 2-channel up-convolution at the finest level of the
+  // FastDepth U-Net at 320x256 took 0.14 ms multiplying empty lanes, 0.06 without. Wider
+  // up-convolutions read whole blocks and have no such variant.
+  const bool edges = c.out_per_item == 1 && c.part_used_edges();
   cl::Kernel& k = d.kernel(c.out_per_item == 2 ? "deconv4x4s2_co32"
-                           : lanes             ? "deconv4x4s2_co16_lanes"
+                           : edges             ? "deconv4x4s2_co16_edges"
                                                : "deconv4x4s2_co16");
   int a = 0;
   k.setArg(a++, in.buffer);
@@ -69,6 +70,7 @@ void enqueue_deconv(Device& d, const PackedConv& c, const DeviceTensor& in, cons
   k.setArg(a++, static_cast<int>(act));
   k.setArg(a++, slope);
   k.setArg(a++, c.groups);
+  k.setArg(a++, c.first_lanes);
   k.setArg(a++, c.last_lanes);
   constexpr int kPositions = 4;  // DPIX in deconv.cl
   d.launch(k, cl::NDRange((in.w + kPositions - 1) / kPositions, out.h, size_t(out.n) * c.groups));
