@@ -6,14 +6,16 @@
 #   validated on: SUN3D fragment 2 (the same camera, another sequence) and the RealSense D4xx
 #                 tabletop (a camera it never saw);
 # or, with --sun3d-fragment N, on renders (eight ninths of the samples) and SUN3D fragment N
-# alone, validated on the other fragment, the D4xx and the F200.
+# alone, validated on the other fragment, the D4xx and the F200; or, with --f200, on renders
+# (eight ninths) and the RealSense F200 shelf alone (BSD-2, the one real source whose licence
+# lets a shipped model train on it), validated on both SUN3D fragments and the D4xx.
 # usage: tools/experiments/real_camera_model.sh RUN_DIR [--tiny] [--renders-only [STEPS]]
 #        [--imagenet] [--furnished F] [--close C] [--tabletop T] [--shelf S] [--bins B]
 #        [--groceries G] [--hfov MIN,MAX]
 #        [--no-photos] [--scale-range MIN,MAX] [--render-augment P] [--arch FILE]
 #        [--average DECAY] [--validate-every N] [--until STEP] [--focal-normalization F]
 #        [--init-model MODEL] [--lr LR] [--schedule cosine|constant|step]
-#        [--depth-loss inverse|log] [--sun3d-fragment 1|2] [--steps N]
+#        [--depth-loss inverse|log] [--sun3d-fragment 1|2] [--f200] [--steps N]
 #        [--pretrained-encoder] [--freeze-encoder] [--colour-augment P]
 #        [--input-colour rgb|luma] [--standardize-input MEAN,STD|none]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
@@ -66,7 +68,7 @@ steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
 until=() focal=() depth_loss=() freeze=() colour=() input_reading=() pretrained_encoder=0 init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
-renders=2 fragment="" renders_only=0
+renders=2 fragment="" renders_only=0 f200_only=0
 while [[ $# -gt 0 ]]; do
   case $1 in
     --tiny) tiny=1 ;;
@@ -99,6 +101,7 @@ while [[ $# -gt 0 ]]; do
       [[ $fragment == 1 || $fragment == 2 ]] || { echo "real_camera_model.sh: --sun3d-fragment is 1 or 2" >&2; exit 2; }
       real_data=(--data "generic:$real/sun3d_xtion?prefix=frag${fragment}_") renders=8
       shift ;;
+    --f200) real_data=(--data "generic:$real/realsense_f200_apc") renders=8 f200_only=1 ;;
     --steps) steps=${2:?--steps needs a number of steps}; shift ;;
     --pretrained-encoder) pretrained_encoder=1 ;;
     --freeze-encoder) freeze=(--freeze-encoder) ;;
@@ -111,8 +114,8 @@ while [[ $# -gt 0 ]]; do
   esac
   shift
 done
-if [[ $renders_only == 1 && -n $fragment ]]; then
-  echo "real_camera_model.sh: --renders-only and --sun3d-fragment exclude each other" >&2
+if (( renders_only + (${#fragment} > 0) + f200_only > 1 )); then
+  echo "real_camera_model.sh: --renders-only, --sun3d-fragment and --f200 exclude each other" >&2
   exit 2
 fi
 if [[ $tiny == 1 ]]; then steps=3 every=2; fi
@@ -144,6 +147,8 @@ validate=(--validate "sun3d-fragment-$held_out=generic:$real/sun3d_xtion?prefix=
   --validate "realsense-d4xx=generic:$real/realsense_d4xx_unseenobj")
 if [[ -n $fragment ]]; then
   validate+=(--validate "realsense-f200=generic:$real/realsense_f200_apc")
+elif [[ $f200_only == 1 ]]; then
+  validate+=(--validate "sun3d-fragment-1=generic:$real/sun3d_xtion?prefix=frag1_")
 elif [[ $renders_only == 1 ]]; then
   validate+=(--validate "sun3d-fragment-1=generic:$real/sun3d_xtion?prefix=frag1_"
     --validate "realsense-f200=generic:$real/realsense_f200_apc")
