@@ -179,6 +179,24 @@ if(NOT last_output MATCHES "realsense-d4xx [0-9.]+ realsense-f200 [0-9.]+ sun3d-
   message(FATAL_ERROR "the swapped SUN3D fine-tune did not hold out fragment 1:\n${last_output}")
 endif()
 run(2 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag3 --fragment 3 --tiny)
+# The F200 fine-tune trains on the F200 alone and validates the other three sources.
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/f200 --tiny --f200
+    --init-model ${WORK_DIR}/real/model.safetensors)
+if(NOT last_output MATCHES "realsense-d4xx [0-9.]+ sun3d-fragment-1 [0-9.]+ sun3d-fragment-2 [0-9.]+\n")
+  message(FATAL_ERROR "the F200 fine-tune did not validate the other sources:\n${last_output}")
+endif()
+run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/f200-only --tiny --f200
+    --renders-only)
+# The scale-stretch diagnostic: a row of scores for each of the four sources, fitted without it.
+set(stretch ${SOURCE_DIR}/tools/experiments/real_scale_stretch.py)
+run(0 ${stretch} ${WORK_DIR}/real/model.safetensors ${WORK_DIR}/stretch --limit 2)
+string(REGEX MATCHALL "\n\| [a-z0-9_-]+ \| 2 \| [0-9.]+ \| [0-9.]+ \| [0-9.]+ \| -?[0-9.]+, -?[0-9.]+ \|"
+       stretch_rows "${last_output}")
+list(LENGTH stretch_rows n_stretch_rows)
+if(NOT n_stretch_rows EQUAL 4)
+  message(FATAL_ERROR "the stretch diagnostic gave ${n_stretch_rows} rows, expected 4:\n${last_output}")
+endif()
+run(2 ${stretch} ${WORK_DIR}/real/model.safetensors ${WORK_DIR}/stretch --limit 0)
 # A blend of two models is (1 - t) A + t B, tensor by tensor; models of other architectures are
 # refused.
 set(blend ${SOURCE_DIR}/tools/experiments/blend_models.py)

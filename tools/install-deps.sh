@@ -8,6 +8,7 @@ packages=(
   libcli11-dev groff-base nginx chromium libgtest-dev libbenchmark-dev jq file
   python3 python3-jsonschema python3-yaml systemd dpkg-dev curl
   imagemagick  # tools/experiments/photometric_probe.sh changes the real frames' look with it
+  python3-numpy python3-opencv  # tools/experiments/real_scale_stretch.py reads the depth maps with them
 )
 # libtorch is for training, reference tests and the libtorch comparison only; the engine never
 # links it. Debian's libtorch takes the system BLAS: OpenBLAS (OpenMP build, sharing libtorch's
