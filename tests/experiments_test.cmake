@@ -197,6 +197,7 @@ if(NOT n_stretch_rows EQUAL 4)
   message(FATAL_ERROR "the stretch diagnostic gave ${n_stretch_rows} rows, expected 4:\n${last_output}")
 endif()
 run(2 ${stretch} ${WORK_DIR}/real/model.safetensors ${WORK_DIR}/stretch --limit 0)
+run(2 ${stretch} ${WORK_DIR}/real/model.safetensors ${WORK_DIR}/stretch --size 3)
 # A blend of two models is (1 - t) A + t B, tensor by tensor; models of other architectures are
 # refused.
 set(blend ${SOURCE_DIR}/tools/experiments/blend_models.py)

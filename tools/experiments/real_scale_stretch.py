@@ -12,7 +12,9 @@ frames takes their licences (docs/EXPERIMENTS.md).
 
 Needs python3-numpy and python3-opencv (tools/install-deps.sh installs both).
 usage: tools/experiments/real_scale_stretch.py MODEL.safetensors PREDICTIONS_DIR [--limit N]
---limit N: the first N frames of each source (the tests). PREDICTIONS_DIR keeps the predicted depth maps, so that a second run only scores.
+       [--longest-side N]
+--limit N: the first N frames of each source (the tests). --longest-side N: the network's
+input size (camdepth predict's option; its default, 320, otherwise). PREDICTIONS_DIR keeps the predicted depth maps, so that a second run only scores.
 CAMDEPTH_BIN (the build folder) and CAMDEPTH_SHARED_DIR (../shared) point elsewhere.
 """
 import json
@@ -38,11 +40,11 @@ def source_name(frame):
     return frame["source"]
 
 
-def predicted_depth(camdepth, model, real, frame, out):
+def predicted_depth(camdepth, model, real, frame, out, size):
     if not os.path.exists(os.path.join(out, "depth.exr")):
         cam = [f"--{k}={frame[k]}" for k in ("fx", "fy", "cx", "cy")]
         command = [camdepth, "predict", os.path.join(real, frame["rgb"]), *cam, "--out", out,
-                   "--outputs", "depth", "--model", model]
+                   "--outputs", "depth", "--model", model, *size]
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             die(f"camdepth predict failed on {frame['rgb']}: {done.stderr.strip()}")
@@ -52,15 +54,20 @@ def predicted_depth(camdepth, model, real, frame, out):
     return depth[..., 0] if depth.ndim == 3 else depth
 
 
-def log_depths(camdepth, model, real, frame, out):
+def log_depths(camdepth, model, real, frame, out, size):
     """The log predicted and log true depth of a frame's valid pixels."""
-    predicted = predicted_depth(camdepth, model, real, frame, out).astype(np.float64)
+    predicted = predicted_depth(camdepth, model, real, frame, out, size).astype(np.float64)
     true = cv2.imread(os.path.join(real, frame["depth"]), cv2.IMREAD_UNCHANGED)
     if true is None or true.shape != predicted.shape:
         die(f"{frame['depth']} is missing or not the size of its prediction")
     true = true.astype(np.float64) * frame["depth_scale"]
     valid = (true >= MIN_DEPTH) & (true <= MAX_DEPTH) & np.isfinite(predicted) & (predicted > 0)
     return np.log(predicted[valid]), np.log(true[valid])
+
+
+def median_ratio(frames):
+    """The typical full-frame scale: the geometric mean over frames of median(predicted / true)."""
+    return np.exp(np.mean([np.median(p - t) for p, t in frames]))
 
 
 def abs_rel(frames, a, b):
@@ -80,13 +87,20 @@ def fit(sources, with_slope):
 
 
 def main():
-    args = sys.argv[1:]
-    limit = None
-    if len(args) == 4 and args[2] == "--limit" and args[3].isdigit() and int(args[3]) > 0:
-        limit = int(args[3])
-        args = args[:2]
-    if len(args) != 2:
-        die("usage: real_scale_stretch.py MODEL.safetensors PREDICTIONS_DIR [--limit N]")
+    usage = "usage: real_scale_stretch.py MODEL.safetensors PREDICTIONS_DIR [--limit N] [--longest-side N]"
+    args, options = sys.argv[1:3], sys.argv[3:]
+    if len(args) != 2 or len(options) % 2:
+        die(usage)
+    limit, size = None, []
+    for name, value in zip(options[::2], options[1::2]):
+        if not value.isdigit() or int(value) <= 0:
+            die(f"{name} needs a positive number, not {value}")
+        if name == "--limit":
+            limit = int(value)
+        elif name == "--longest-side":
+            size = ["--longest-side", value]
+        else:
+            die(usage)
     model, cache = args
     camdepth = os.path.join(os.environ.get("CAMDEPTH_BIN", os.path.join(ROOT, "build")), "camdepth")
     real = os.path.join(os.environ.get("CAMDEPTH_SHARED_DIR", os.path.join(ROOT, "..", "shared")),
@@ -103,15 +117,16 @@ def main():
             continue
         out = os.path.join(cache, source_name(frame), frame["name"])
         sources.setdefault(source_name(frame), []).append(
-            log_depths(camdepth, model, real, frame, out))
-    print("| source | frames | abs.rel | after one scale | after a stretch | a, b of the stretch |")
-    print("| --- | ---: | ---: | ---: | ---: | --- |")
+            log_depths(camdepth, model, real, frame, out, size))
+    print("| source | frames | median ratio | abs.rel | after one scale | after a stretch | "
+          "a, b of the stretch |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | --- |")
     for name in sorted(sources):
         others = [frames for other, frames in sources.items() if other != name]
         scale, _ = fit(others, False)
         a, b = fit(others, True)
         frames = sources[name]
-        print(f"| {name} | {len(frames)} | {abs_rel(frames, 0, 1):.3f} | "
+        print(f"| {name} | {len(frames)} | {median_ratio(frames):.2f} | {abs_rel(frames, 0, 1):.3f} | "
               f"{abs_rel(frames, scale, 1):.3f} | {abs_rel(frames, a, b):.3f} | {a:.2f}, {b:.2f} |")
     a, b = fit(list(sources.values()), True)
     print(f"\nThe stretch fitted on all four sources: a = {a:.2f}, b = {b:.2f}.")
