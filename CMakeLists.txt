@@ -184,7 +184,7 @@ if(CAMDEPTH_BUILD_TRAINING)
 endif()
 if(CAMDEPTH_BUILD_TRAINING AND Torch_FOUND)
   add_library(camdepth_train STATIC train/torch_net.cpp train/torch_ops.cpp train/losses.cpp train/trainer.cpp
-              train/weight_average.cpp
+              train/weight_average.cpp train/teacher.cpp
               train/skip_balance.cpp train/validation.cpp)
   target_link_libraries(camdepth_train PUBLIC camdepth_data camdepth_eval ${TORCH_LIBRARIES})
   # libtorch's headers take about 30 s to parse per file on a 2-core machine: once per build.

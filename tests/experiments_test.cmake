@@ -179,6 +179,14 @@ if(NOT last_output MATCHES "realsense-d4xx [0-9.]+ realsense-f200 [0-9.]+ sun3d-
   message(FATAL_ERROR "the swapped SUN3D fine-tune did not hold out fragment 1:\n${last_output}")
 endif()
 run(2 ${SOURCE_DIR}/tools/experiments/sun3d_finetune.sh ${WORK_DIR}/sun3d-frag3 --fragment 3 --tiny)
+# With FastDepth's encoder as a teacher, the log has the teacher's term at every step.
+run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/teacher --tiny --renders-only
+    --init-model ${WORK_DIR}/real/model.safetensors --teacher 10)
+file(STRINGS ${WORK_DIR}/teacher/log.jsonl taught REGEX "\"teacher\":[0-9]")
+list(LENGTH taught n_taught)
+if(NOT n_taught EQUAL 3)
+  message(FATAL_ERROR "the teacher's run logged its term at ${n_taught} of 3 steps")
+endif()
 # The F200 fine-tune trains on the F200 alone and validates the other three sources.
 run(0 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/f200 --tiny --f200
     --init-model ${WORK_DIR}/real/model.safetensors)

@@ -15,6 +15,7 @@
 #include "tests/testutil.h"
 #include "train/losses.h"
 #include "train/skip_balance.h"
+#include "train/teacher.h"
 #include "train/torch_net.h"
 #include "train/trainer.h"
 #include "train/weight_average.h"
@@ -275,23 +276,45 @@ class TrainRun : public ::testing::Test {
   fs::path dir_;
 };
 
-// The loss of a model on a fixed batch of rendered views of the training scenes.
-double fixed_batch_loss(const Model& m) {
+// Rendered views of the training scenes, the same every time.
+struct FixedBatch {
+  torch::Tensor rgb = torch::empty({4, 64, 96, 3}, torch::kUInt8);
+  torch::Tensor depth = torch::zeros({4, 1, 64, 96});
   std::vector<Intrinsics> k;
-  torch::Tensor rgb = torch::empty({4, 64, 96, 3}, torch::kUInt8),
-                depth = torch::zeros({4, 1, 64, 96});
+};
+
+FixedBatch fixed_batch() {
+  FixedBatch b;
   for (int i = 0; i < 4; ++i) {
     const data::Camera cam{{96, 64}, {55, 55, 48, 32}};
     const data::Sample s = data::render_sample(i % 4, 1000 + i, cam, {}).sample;
-    std::memcpy(rgb[i].data_ptr<uint8_t>(), s.rgb.data, 96 * 64 * 3);
-    depth[i][0].copy_(
+    std::memcpy(b.rgb[i].data_ptr<uint8_t>(), s.rgb.data, 96 * 64 * 3);
+    b.depth[i][0].copy_(
         torch::from_blob(const_cast<uchar*>(s.depth.data), {64, 96}, torch::kFloat32));
-    k.push_back(s.k);
+    b.k.push_back(s.k);
   }
+  return b;
+}
+
+// The loss of a model on the fixed batch.
+double fixed_batch_loss(const Model& m) {
+  const FixedBatch b = fixed_batch();
   const Graph g = build_graph(m.arch, 4, 64, 96);
   train::TorchNet net(m);
   torch::NoGradGuard no_grad;
-  return train::compute_loss(g, net.forward(g, rgb, k), depth, k, {}).total.item<double>();
+  return train::compute_loss(g, net.forward(g, b.rgb, b.k), b.depth, b.k, {}).total.item<double>();
+}
+
+// The teacher term of a student model against a teacher on the fixed batch.
+double teacher_term(const Model& student, const Model& teacher) {
+  const FixedBatch b = fixed_batch();
+  const Graph g = build_graph(student.arch, 4, 64, 96);
+  train::TorchNet net(student);
+  train::EncoderTeacher distill(teacher);
+  torch::NoGradGuard no_grad;
+  std::map<std::string, torch::Tensor> skips;
+  net.forward(g, b.rgb, b.k, &skips);
+  return distill.loss(g, b.rgb, b.k, skips).item<double>();
 }
 
 TEST_F(TrainRun, LossFallsAndTheExportedModelMatchesTheEngine) {
@@ -448,6 +471,53 @@ TEST_F(TrainRun, AFrozenEncoderKeepsItsWeightsWhileTheDecoderTrains) {
   }
   EXPECT_GT(encoder_tensors, 0);
   EXPECT_GT(decoder_change, 1e-4) << "the decoder did not train";
+}
+
+// The skips are the encoder outputs the decoder reads: one per level of the FastDepth-encoder
+// U-Net, each the last point-wise convolution at its resolution.
+TEST(Teacher, TheSkipsAreWhatTheDecoderReads) {
+  const Graph g = build_graph(load_arch("fastdepth-unet"), 1, 256, 320);
+  EXPECT_EQ(train::encoder_skip_nodes(g),
+            (std::vector<std::string>{"encoder.1.pw", "encoder.3.pw", "encoder.5.pw",
+                                      "encoder.11.pw", "encoder.13.pw"}));
+}
+
+train::TrainOptions untaught_in(const fs::path& dir, train::TrainOptions o) {
+  o.out_dir = dir.string();
+  return o;
+}
+
+// The term is 0 for the teacher's own encoder; with a weight, training pulls the encoder
+// towards the teacher's features, which training without it does not; and a run resumes only
+// with the teacher weight it was started with.
+TEST_F(TrainRun, ATeacherPullsTheEncoderTowardsItsFeatures) {
+  const Model init = Model::random(load_arch("small"), 5);
+  const Model teacher = Model::random(load_arch("small"), 9);
+  EXPECT_NEAR(teacher_term(teacher, teacher), 0.0, 1e-12);
+  const double start = teacher_term(init, teacher);
+  EXPECT_GT(start, 0.05);
+
+  // Batch norms on their running statistics, so that the features trained are the ones
+  // measured (the FastDepth encoder's are folded into its convolutions).
+  auto src = sources();
+  train::TrainOptions taught = options(dir_ / "taught", 40),
+                      untaught = options(dir_ / "untaught", 40);
+  taught.freeze_bn = untaught.freeze_bn = true;
+  taught.teacher_weight = 1000;
+  EXPECT_THROW(train::train(init, src, taught), Error) << "a weight without a teacher";
+  taught.stop_after = 5;
+  train::train(init, src, taught, {}, &teacher);
+  EXPECT_THROW(train::train(init, src, untaught_in(dir_ / "taught", untaught)), Error)
+      << "resumed without the teacher";
+  train::TrainOptions heavier = taught;
+  heavier.teacher_weight = 2000;
+  EXPECT_THROW(train::train(init, src, heavier, {}, &teacher), Error)
+      << "resumed with another teacher weight";
+  taught.stop_after = -1;
+  const Model with = Model::load(train::train(init, src, taught, {}, &teacher).model_path);
+  const Model without = Model::load(train::train(init, src, untaught).model_path);
+  EXPECT_LT(teacher_term(with, teacher), 0.5 * start);
+  EXPECT_LT(teacher_term(with, teacher), 0.5 * teacher_term(without, teacher));
 }
 
 TEST(WeightAverage, IsTheMovingAverageWithItsDecayRampingUp) {

@@ -102,6 +102,11 @@ run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
     --standardize-input 0.5,0)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x --steps -3)
+# A teacher needs its weight, and a weight its teacher (the encoder file is not read first).
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
+    --teacher-weight 5)
+run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
+    --teacher-encoder ${WORK_DIR}/none.safetensors --teacher-weight 0)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x
     --steps 10 --until 11)
 run(2 ${TRAIN} --arch ${SOURCE_DIR}/models/arch/small.json --data generic:${WORK_DIR}/views --out ${WORK_DIR}/x

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "cli/command_line.h"
 #include "data/sample.h"
@@ -171,7 +172,17 @@ int run(const Args& a) {
   std::vector<DataSource> sources;
   for (const std::string& spec : a.all("data")) sources.push_back(source(spec));
   if (sources.empty()) throw UsageError("--data is required");
-  const TrainResult r = train(model, sources, o, validation);
+  std::optional<Model> teacher;
+  if (a.has("teacher-encoder") != a.has("teacher-weight"))
+    throw UsageError("--teacher-encoder and --teacher-weight go together");
+  if (a.has("teacher-encoder")) {
+    o.teacher_weight = a.number("teacher-weight");
+    if (!(o.teacher_weight > 0) || !std::isfinite(o.teacher_weight))
+      throw UsageError("--teacher-weight must be > 0");
+    teacher = model;
+    load_encoder(*teacher, a.get("teacher-encoder"));
+  }
+  const TrainResult r = train(model, sources, o, validation, teacher ? &*teacher : nullptr);
   std::cout << "trained steps " << r.first_step << ".." << r.last_step << ": loss " << r.first_loss
             << " -> " << r.last_loss << ", " << r.images_per_second << " images/s\nwrote "
             << r.model_path << "\n";
@@ -211,6 +222,11 @@ cli::Program train_program() {
       {"threads", "N", "libtorch threads (every core)"},
       {"init-encoder", "ENCODER.safetensors",
        "the encoder's weights from a pretrained file (FastDepth or MobileNetV2)"},
+      {"teacher-encoder", "ENCODER.safetensors",
+       "feature distillation: a fixed copy of the network with this pretrained encoder (FastDepth "
+       "or MobileNetV2) runs on every batch, and the loss gains --teacher-weight times the "
+       "squared error of the encoder's skips against the teacher's, relative to the teacher's"},
+      {"teacher-weight", "W", "the weight of the --teacher-encoder term"},
       {"freeze-bn", "", "keep the batch-norm statistics fixed"},
       {"freeze-encoder", "",
        "keep the encoder's weights as they start (from --init-model or --init-encoder); train "

@@ -1,5 +1,7 @@
 #include "train/torch_net.h"
 
+#include <set>
+
 #include "engine/error.h"
 
 namespace camdepth::train {
@@ -49,8 +51,44 @@ Model TorchNet::to_model(const std::map<std::string, torch::Tensor>& weights) co
   return m;
 }
 
+std::vector<std::string> encoder_skip_nodes(const Graph& g) {
+  std::vector<bool> read_outside(g.tensors.size(), false);
+  for (const Node& nd : g.nodes)
+    if (!is_encoder_tensor(nd.name))
+      for (const View& v : {nd.input, nd.residual})
+        if (v.tensor >= 0) read_outside[v.tensor] = true;
+  std::vector<std::string> skips;
+  for (const Node& nd : g.nodes)
+    if (is_encoder_tensor(nd.name) && read_outside[nd.output.tensor]) skips.push_back(nd.name);
+  return skips;
+}
+
 std::vector<torch::Tensor> TorchNet::forward(const Graph& g, const torch::Tensor& rgb,
-                                             const std::vector<Intrinsics>& k) {
+                                             const std::vector<Intrinsics>& k,
+                                             std::map<std::string, torch::Tensor>* skips) {
+  return run(g, rgb, k, false, skips);
+}
+
+std::map<std::string, torch::Tensor> TorchNet::encoder_skips(const Graph& g,
+                                                             const torch::Tensor& rgb,
+                                                             const std::vector<Intrinsics>& k) {
+  std::map<std::string, torch::Tensor> skips;
+  run(g, rgb, k, true, &skips);
+  return skips;
+}
+
+std::vector<torch::Tensor> TorchNet::run(const Graph& g, const torch::Tensor& rgb,
+                                         const std::vector<Intrinsics>& k, bool encoder_only,
+                                         std::map<std::string, torch::Tensor>* skips) {
+  size_t last_node = g.nodes.size();
+  if (encoder_only) {
+    last_node = 0;
+    for (size_t i = 0; i < g.nodes.size(); ++i)
+      if (is_encoder_tensor(g.nodes[i].name)) last_node = i + 1;
+  }
+  std::set<std::string> wanted;
+  if (skips)
+    for (const std::string& name : encoder_skip_nodes(g)) wanted.insert(name);
   std::vector<std::vector<torch::Tensor>> seg(g.tensors.size());
   for (size_t t = 0; t < g.tensors.size(); ++t) seg[t].resize(g.tensors[t].segments.size());
   auto read = [&](View v) {
@@ -62,7 +100,8 @@ std::vector<torch::Tensor> TorchNet::forward(const Graph& g, const torch::Tensor
   if (a.focal_normalization)
     for (int i = 0; i < g.n; ++i)
       depth_scale[i] = float(*a.focal_normalization / k[i].mean_focal());
-  for (const Node& nd : g.nodes) {
+  for (size_t i = 0; i < last_node; ++i) {
+    const Node& nd = g.nodes[i];
     const TorchOpArgs args{
         g,
         nd,
@@ -74,6 +113,7 @@ std::vector<torch::Tensor> TorchNet::forward(const Graph& g, const torch::Tensor
         depth_scale,
         training_ && !frozen_bn_ && !(frozen_encoder_ && is_encoder_tensor(nd.name))};
     seg[nd.output.tensor][nd.output.segment] = torch_form(nd.kind)(args);
+    if (wanted.count(nd.name)) (*skips)[nd.name] = seg[nd.output.tensor][nd.output.segment];
   }
   std::vector<torch::Tensor> whole(g.tensors.size());
   for (size_t t = 0; t < g.tensors.size(); ++t) {

@@ -16,6 +16,7 @@
 #include "data/augment.h"
 #include "engine/error.h"
 #include "train/skip_balance.h"
+#include "train/teacher.h"
 #include "train/torch_net.h"
 #include "train/weight_average.h"
 
@@ -100,10 +101,17 @@ double learning_rate(const TrainOptions& o, int step) {
   return o.lr * f;
 }
 
+// What a checkpoint records of how its run trains, so that it resumes only as it was started.
+struct RunKind {
+  bool frozen_encoder = false;
+  double teacher_weight = 0;
+};
+
 // Writes a model file that names the step it was taken at, atomically.
-void write_step_model(Model m, int step, const fs::path& path, bool frozen_encoder = false) {
+void write_step_model(Model m, int step, const fs::path& path, const RunKind& kind = {}) {
   SafetensorsFile f;
-  if (frozen_encoder) f.metadata["frozen_encoder"] = "true";
+  if (kind.frozen_encoder) f.metadata["frozen_encoder"] = "true";
+  if (kind.teacher_weight > 0) f.metadata["teacher_weight"] = std::to_string(kind.teacher_weight);
   f.metadata["architecture"] = m.arch.to_json().dump();
   f.metadata["id"] = m.id;
   f.metadata["version"] = m.version;
@@ -118,9 +126,9 @@ int step_of(const fs::path& model_file) {
 }
 
 // The optimizer's state holds one entry per trainable tensor, so a run resumes only with the
-// tensors it was started with.
-void check_same_frozen_encoder(const std::map<std::string, std::string>& checkpoint_metadata,
-                               const TrainOptions& o) {
+// tensors it was started with; and a teacher's weight changes what the run optimizes.
+void check_same_run_kind(const std::map<std::string, std::string>& checkpoint_metadata,
+                         const TrainOptions& o) {
   const bool was = checkpoint_metadata.count("frozen_encoder") > 0;
   if (was != o.freeze_encoder)
     fail(ErrorKind::kInvalidArgument,
@@ -128,17 +136,25 @@ void check_same_frozen_encoder(const std::map<std::string, std::string>& checkpo
                             "--freeze-encoder"
                           : " trains its encoder: resume it as it was started, without "
                             "--freeze-encoder"));
+  const auto teacher = checkpoint_metadata.find("teacher_weight");
+  const std::string had = teacher == checkpoint_metadata.end() ? "" : teacher->second;
+  const std::string asked = o.teacher_weight > 0 ? std::to_string(o.teacher_weight) : "";
+  if (had != asked)
+    fail(ErrorKind::kInvalidArgument,
+         o.out_dir + (had.empty() ? " was started without a teacher: resume it so"
+                                  : " was started with a teacher of weight " + had +
+                                        ": resume it with the same --teacher-weight"));
 }
 
 void write_checkpoint(const TorchNet& net, torch::optim::Adam& opt, const WeightAverage* average,
-                      int step, bool frozen_encoder, const fs::path& dir) {
+                      int step, const RunKind& kind, const fs::path& dir) {
   // The optimizer state first, under its step, and the weight average; then the weights, whose
   // metadata names that step. A run killed in between resumes from the previous, complete set.
   const fs::path opt_path = dir / ("optimizer-" + std::to_string(step) + ".pt");
   torch::save(opt, (opt_path.string() + ".tmp"));
   fs::rename(opt_path.string() + ".tmp", opt_path);
   if (average) write_step_model(net.to_model(average->weights()), step, dir / kAverageFile);
-  write_step_model(net.to_model(), step, dir / "checkpoint.safetensors", frozen_encoder);
+  write_step_model(net.to_model(), step, dir / "checkpoint.safetensors", kind);
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (name.rfind("optimizer-", 0) == 0 && e.path() != opt_path) fs::remove(e.path());
@@ -193,7 +209,7 @@ void log_validation(const fs::path& model_file, int steps_done,
 }
 
 TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o,
-                  const std::vector<ValidationSet>& validation) {
+                  const std::vector<ValidationSet>& validation, const Model* teacher) {
   if (sources.empty()) fail(ErrorKind::kInvalidArgument, "no training data");
   if (initial.arch.network != Network::kCamConvUNet)
     fail(ErrorKind::kInvalidArgument,
@@ -203,6 +219,10 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     fail(ErrorKind::kInvalidArgument, "--depth-loss log needs a positive inverse depth: '" +
                                           initial.arch.name +
                                           "' has no \"inverse_depth_activation\": \"softplus\"");
+  if ((teacher != nullptr) != (o.teacher_weight > 0))
+    fail(ErrorKind::kInvalidArgument, "a teacher and its weight (> 0) go together");
+  if (teacher && teacher->arch.to_json() != initial.arch.to_json())
+    fail(ErrorKind::kInvalidArgument, "the teacher's architecture is not the trained model's");
   if (o.batch <= 0 || o.steps <= 0)
     fail(ErrorKind::kInvalidArgument, "batch and steps must be > 0");
   if (o.until < 0 || o.until > o.steps)
@@ -220,7 +240,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     start = Model::load(ckpt.string());
     const auto metadata = read_safetensors(ckpt.string()).metadata;
     first_step = std::stoi(metadata.at("step"));
-    check_same_frozen_encoder(metadata, o);
+    check_same_run_kind(metadata, o);
     // The run goes on with the network it was started with; another one asked for would
     // otherwise be ignored without a word.
     if (start.arch.to_json() != initial.arch.to_json())
@@ -234,6 +254,9 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
   net.freeze_batch_norm(o.freeze_bn);
   if (o.freeze_encoder) net.freeze_encoder();
   torch::optim::Adam opt(net.trainable(), torch::optim::AdamOptions(o.lr));
+  std::unique_ptr<EncoderTeacher> distill;
+  if (teacher) distill = std::make_unique<EncoderTeacher>(*teacher);
+  const RunKind kind{o.freeze_encoder, o.teacher_weight};
   std::unique_ptr<WeightAverage> average;
   if (o.average_decay > 0)
     average = std::make_unique<WeightAverage>(net.tensors(), o.average_decay);
@@ -278,15 +301,23 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     for (auto& group : opt.param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     net.train(true);
-    const auto outputs = net.forward(g, b.rgb, b.k);
+    std::map<std::string, torch::Tensor> skips;
+    const auto outputs = net.forward(g, b.rgb, b.k, distill ? &skips : nullptr);
     const LossTerms loss = compute_loss(g, outputs, b.depth, b.k, o.loss);
+    torch::Tensor total = loss.total;
+    double teacher_term = 0;
+    if (distill) {
+      const torch::Tensor t = distill->loss(g, b.rgb, b.k, skips);
+      teacher_term = t.item<double>();
+      total = total + o.teacher_weight * t;
+    }
     opt.zero_grad();
-    loss.total.backward();
+    total.backward();
     opt.step();
     if (average) average->update(net.tensors(), step);
     images += n;
 
-    const double value = loss.total.item<double>();
+    const double value = total.item<double>();
     if (!std::isfinite(value))
       fail(ErrorKind::kInvalidArgument, "loss is not finite at step " + std::to_string(step));
     losses.push_back(value);
@@ -294,20 +325,19 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double ips = images / secs;
     if (step % o.log_every == 0 || step + 1 == end) {
-      log << nlohmann::json{{"step", step},
-                            {"loss", value},
-                            {"depth", loss.depth},
-                            {"gradient", loss.gradient},
-                            {"confidence", loss.confidence},
-                            {"normals", loss.normals},
-                            {"lr", lr},
-                            {"images_per_second", ips},
-                            {"width", size.width},
-                            {"height", size.height},
-                            {"batch", n}}
-                 .dump()
-          << "\n"
-          << std::flush;
+      nlohmann::json line{{"step", step},
+                          {"loss", value},
+                          {"depth", loss.depth},
+                          {"gradient", loss.gradient},
+                          {"confidence", loss.confidence},
+                          {"normals", loss.normals},
+                          {"lr", lr},
+                          {"images_per_second", ips},
+                          {"width", size.width},
+                          {"height", size.height},
+                          {"batch", n}};
+      if (distill) line["teacher"] = teacher_term;
+      log << line.dump() << "\n" << std::flush;
       if (!o.quiet) {
         const double eta =
             (end - step - 1) * double(images) / (step + 1 - first_step) / std::max(ips, 1e-9);
@@ -327,7 +357,7 @@ TrainResult train(const Model& initial, std::vector<DataSource>& sources, const 
     const bool validate_now = !validation.empty() && o.validate_every > 0 &&
                               ((step + 1) % o.validate_every == 0 || step + 1 == end);
     if ((step + 1) % o.checkpoint_every == 0 || step + 1 == end || validate_now)
-      write_checkpoint(net, opt, average.get(), step + 1, o.freeze_encoder, dir);
+      write_checkpoint(net, opt, average.get(), step + 1, kind, dir);
     if (validate_now)
       log_validation(dir / (average ? kAverageFile : "checkpoint.safetensors"), step + 1,
                      validation, o, log);

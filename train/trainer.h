@@ -57,6 +57,9 @@ struct TrainOptions {
   // > 0: an exponential moving average of the weights with this decay (train/weight_average.h)
   // is kept, checkpointed, validated and exported instead of the last weights.
   double average_decay = 0;
+  // > 0: with a teacher model given to train(), this weight times EncoderTeacher::loss joins
+  // the loss (train/teacher.h).
+  double teacher_weight = 0;
   int threads = 0;  // torch intra-op threads; 0: all cores
   LossWeights loss;
   bool resume = true;  // continue from out_dir/checkpoint.safetensors when present
@@ -76,7 +79,9 @@ struct TrainResult {
 };
 
 // Trains `initial` (random or pretrained weights) and writes out_dir/model.safetensors.
+// teacher: initial's architecture with a teacher encoder's weights (o.teacher_weight > 0).
 TrainResult train(const Model& initial, std::vector<DataSource>& sources, const TrainOptions& o,
-                  const std::vector<ValidationSet>& validation = {});
+                  const std::vector<ValidationSet>& validation = {},
+                  const Model* teacher = nullptr);
 
 }  // namespace camdepth::train

@@ -16,7 +16,7 @@
 #        [--average DECAY] [--validate-every N] [--until STEP] [--focal-normalization F]
 #        [--init-model MODEL] [--lr LR] [--schedule cosine|constant|step]
 #        [--depth-loss inverse|log] [--sun3d-fragment 1|2] [--f200] [--steps N]
-#        [--pretrained-encoder] [--freeze-encoder] [--colour-augment P]
+#        [--pretrained-encoder] [--freeze-encoder] [--teacher W] [--colour-augment P]
 #        [--input-colour rgb|luma] [--standardize-input MEAN,STD|none]
 # --renders-only: no real frame in training (every real source is held out), STEPS (2400)
 # steps. --imagenet: the MobileNetV2 U-Net (models/arch/mobilenetv2-unet.json) from the
@@ -47,7 +47,10 @@
 # --pretrained-encoder: with --init-model, the encoder's weights go back to the pretrained
 # file's (FastDepth's, or MobileNetV2's with --imagenet), the decoder's stay the model's.
 # --freeze-encoder: the encoder keeps the weights it starts with; only the decoder and the
-# CAM-Convs train (camdepth-train --freeze-encoder). --colour-augment P: a share P of the
+# CAM-Convs train (camdepth-train --freeze-encoder). --teacher W: the pretrained encoder
+# (FastDepth's, or MobileNetV2's with --imagenet) as a fixed teacher, its skips' relative
+# squared error weighted W in the loss (camdepth-train --teacher-encoder, --teacher-weight).
+# --colour-augment P: a share P of the
 # samples get random brightness, contrast and saturation (camdepth-train --colour-augment).
 # --input-colour luma: the network reads Rec. 601 luma instead of RGB; --standardize-input
 # MEAN,STD: each image's values are moved to this mean and spread first (camdepth-train's
@@ -66,7 +69,7 @@ shared=${CAMDEPTH_SHARED_DIR:-$root/../shared}
 real=$shared/data/real
 steps=6000 every=100 tiny=0
 arch=$root/models/arch/fastdepth-unet.json encoder=$shared/pretrained/fastdepth_nyu.safetensors
-until=() focal=() depth_loss=() freeze=() colour=() input_reading=() pretrained_encoder=0 init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
+until=() focal=() depth_loss=() freeze=() teacher=() colour=() input_reading=() pretrained_encoder=0 init_model="" lr=2e-4 schedule=cosine balance=() furnished=0 close=0 tabletop=0 shelf=0 bins=0 groceries=0 photos=1 scale_range=1,1.5 render_augment=0.5 hfov=40,100 average=() validate_every=500
 real_data=(--data "generic:$real/sun3d_xtion?prefix=frag1_" --data "generic:$real/realsense_f200_apc")
 renders=2 fragment="" renders_only=0 f200_only=0
 while [[ $# -gt 0 ]]; do
@@ -105,6 +108,7 @@ while [[ $# -gt 0 ]]; do
     --steps) steps=${2:?--steps needs a number of steps}; shift ;;
     --pretrained-encoder) pretrained_encoder=1 ;;
     --freeze-encoder) freeze=(--freeze-encoder) ;;
+    --teacher) teacher=(--teacher-weight "${2:?--teacher needs a weight}"); shift ;;
     --colour-augment) colour=(--colour-augment "${2:?--colour-augment needs a probability}"); shift ;;
     --input-colour) input_reading+=(--input-colour "${2:?--input-colour needs rgb or luma}"); shift ;;
     --standardize-input)
@@ -125,6 +129,7 @@ if [[ $pretrained_encoder == 1 && -z $init_model ]]; then
   exit 2
 fi
 if [[ -n $init_model ]]; then start=(--init-model "$init_model") starting_weights=("$init_model"); fi
+[[ ${#teacher[@]} == 0 ]] || teacher+=(--teacher-encoder "$encoder")
 if [[ $pretrained_encoder == 1 ]]; then
   start+=(--init-encoder "$encoder") starting_weights+=("$encoder")
 fi
@@ -154,7 +159,7 @@ elif [[ $renders_only == 1 ]]; then
     --validate "realsense-f200=generic:$real/realsense_f200_apc")
 fi
 if [[ $tiny == 1 ]]; then validate_every=2 validate+=(--validate-limit 1); fi
-"$bin/camdepth-train" "${start[@]}" "${freeze[@]}" "${colour[@]}" "${input_reading[@]}" "${focal[@]}" "${depth_loss[@]}" \
+"$bin/camdepth-train" "${start[@]}" "${freeze[@]}" "${teacher[@]}" "${colour[@]}" "${input_reading[@]}" "${focal[@]}" "${depth_loss[@]}" \
   "${render_data[@]}" "${real_data[@]}" \
   --sizes 256x192,192x256,320x240,240x320,224x224,320x192 --batch-pixels 196608 \
   --scale-range "$scale_range" --render-augment "$render_augment" --lr "$lr" --warmup 200 --schedule "$schedule" \
