@@ -197,8 +197,8 @@ run(2 ${SOURCE_DIR}/tools/experiments/real_camera_model.sh ${WORK_DIR}/f200-only
     --renders-only)
 # The scale-stretch diagnostic: a row of scores for each of the four sources, fitted without it.
 set(stretch ${SOURCE_DIR}/tools/experiments/real_scale_stretch.py)
-run(0 ${stretch} ${WORK_DIR}/real/model.safetensors ${WORK_DIR}/stretch --limit 2)
-string(REGEX MATCHALL "\n\| [a-z0-9_-]+ \| 2 \| [0-9.]+ \| [0-9.]+ \| [0-9.]+ \| -?[0-9.]+, -?[0-9.]+ \|"
+run(0 ${stretch} ${SOURCE_DIR}/models/camdepth-fastdepth-unet.safetensors ${WORK_DIR}/stretch --limit 2)
+string(REGEX MATCHALL "\n\\| [a-z0-9_-]+ \\| 2 \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| -?[0-9.]+, -?[0-9.]+ \\|"
        stretch_rows "${last_output}")
 list(LENGTH stretch_rows n_stretch_rows)
 if(NOT n_stretch_rows EQUAL 4)
