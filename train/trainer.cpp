@@ -141,7 +141,7 @@ void check_same_run_kind(const std::map<std::string, std::string>& checkpoint_me
   const std::string asked = o.teacher_weight > 0 ? std::to_string(o.teacher_weight) : "";
   if (had != asked)
     fail(ErrorKind::kInvalidArgument,
-         o.out_dir + (had.empty() ? " was started without a teacher: resume it so"
+         o.out_dir + (had.empty() ? " was started without a teacher: resume it without one"
                                   : " was started with a teacher of weight " + had +
                                         ": resume it with the same --teacher-weight"));
 }
