@@ -482,11 +482,6 @@ TEST(Teacher, TheSkipsAreWhatTheDecoderReads) {
                                       "encoder.11.pw", "encoder.13.pw"}));
 }
 
-train::TrainOptions untaught_in(const fs::path& dir, train::TrainOptions o) {
-  o.out_dir = dir.string();
-  return o;
-}
-
 // The term is 0 for the teacher's own encoder; with a weight, training pulls the encoder
 // towards the teacher's features, which training without it does not; and a run resumes only
 // with the teacher weight it was started with.
@@ -507,7 +502,7 @@ TEST_F(TrainRun, ATeacherPullsTheEncoderTowardsItsFeatures) {
   EXPECT_THROW(train::train(init, src, taught), Error) << "a weight without a teacher";
   taught.stop_after = 5;
   train::train(init, src, taught, {}, &teacher);
-  EXPECT_THROW(train::train(init, src, untaught_in(dir_ / "taught", untaught)), Error)
+  EXPECT_THROW(train::train(init, src, options(dir_ / "taught", 40)), Error)
       << "resumed without the teacher";
   train::TrainOptions heavier = taught;
   heavier.teacher_weight = 2000;
