@@ -115,6 +115,7 @@ std::vector<torch::Tensor> TorchNet::run(const Graph& g, const torch::Tensor& rg
     seg[nd.output.tensor][nd.output.segment] = torch_form(nd.kind)(args);
     if (wanted.count(nd.name)) (*skips)[nd.name] = seg[nd.output.tensor][nd.output.segment];
   }
+  if (encoder_only) return {};  // its callers want the skips alone: no whole tensors to join
   std::vector<torch::Tensor> whole(g.tensors.size());
   for (size_t t = 0; t < g.tensors.size(); ++t) {
     bool complete = true;

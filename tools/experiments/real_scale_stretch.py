@@ -14,7 +14,8 @@ Needs python3-numpy and python3-opencv (tools/install-deps.sh installs both).
 usage: tools/experiments/real_scale_stretch.py MODEL.safetensors PREDICTIONS_DIR [--limit N]
        [--longest-side N]
 --limit N: the first N frames of each source (the tests). --longest-side N: the network's
-input size (camdepth predict's option; its default, 320, otherwise). PREDICTIONS_DIR keeps the predicted depth maps, so that a second run only scores.
+input size (camdepth predict's option; its default, 320, otherwise). PREDICTIONS_DIR keeps the
+predicted depth maps, so that a second run only scores.
 CAMDEPTH_BIN (the build folder) and CAMDEPTH_SHARED_DIR (../shared) point elsewhere.
 """
 import json
