@@ -3,10 +3,12 @@
 // checks. Every answer must be a client error or a success: a 5xx means the daemon took the
 // client's bytes for its own failure.
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -42,13 +44,28 @@ std::vector<server::Route> routes() {
            [](const server::HttpRequest&, server::HttpResponse& res) { res.body = "{}"; }, false}};
 }
 
+// libFuzzer's timer signal interrupts system calls (its handler does not ask for a restart),
+// so an interrupted connect goes on in the background: wait for it and read how it ended.
+int finish_interrupted_connect(int fd) {
+  pollfd p{fd, POLLOUT, 0};
+  while (::poll(&p, 1, 10000) < 0)
+    if (errno != EINTR) return -1;
+  int error = 0;
+  socklen_t len = sizeof error;
+  if (::getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len) != 0) return -1;
+  errno = error;
+  return error == 0 ? 0 : -1;
+}
+
 int connect_loopback(int port) {
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<uint16_t>(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (fd < 0 || ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0)
+  int connected = fd < 0 ? -1 : ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  if (connected != 0 && fd >= 0 && errno == EINTR) connected = finish_interrupted_connect(fd);
+  if (connected != 0)
     fuzz::unexpected(std::string("cannot connect to the server: ") + std::strerror(errno));
   timeval t{10, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &t, sizeof t);
@@ -61,13 +78,19 @@ std::string exchange(const uint8_t* data, size_t size) {
   const int fd = connect_loopback(loopback().port);
   for (size_t sent = 0; sent < size;) {
     const ssize_t n = ::send(fd, data + sent, size - sent, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;  // the server may answer and close before it has read everything
     sent += static_cast<size_t>(n);
   }
   ::shutdown(fd, SHUT_WR);
   std::string answer;
   char buf[16384];
-  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) answer.append(buf, n);
+  for (;;) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    answer.append(buf, n);
+  }
   ::close(fd);
   return answer;
 }
